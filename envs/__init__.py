@@ -1,0 +1,8 @@
+"""Gymnasium environments: ``envs.ship`` (container ship) and ``envs.mav`` (tethered flapping-wing MAV).
+
+Importing ``envs`` registers every ``tether/*`` id with Gymnasium.
+"""
+
+from envs.factory import make_vector_env
+
+__all__ = ["make_vector_env"]
