@@ -1,0 +1,54 @@
+"""Action -> PPM cast and PPM -> actuator mapping (report §4.3, spec §2.3), shared by sim and rig.
+
+``PPM_k = clip(PPM_{k-1} + zeta * a_k, ppm_min, ppm_max)`` with ``a_k`` in ``[-1, 1]^4``; the four channels
+reach the two motors and two servos through the configured 4x4 mixing matrix.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from envs.mav.config import ActionConfig
+
+Array = NDArray[np.float64]
+
+
+class PpmCast:
+    """The rate-limited, clipped PPM integrator and the channel mixing of one :class:`ActionConfig`."""
+
+    def __init__(self, cfg: ActionConfig) -> None:
+        self.cfg = cfg
+        self.zeta = float(cfg.zeta_us)
+        self.lo = float(cfg.ppm_min_us)
+        self.hi = float(cfg.ppm_max_us)
+        self.centre = float(cfg.centre_us)
+        self.trim = np.asarray(cfg.trim_us, dtype=np.float64)
+        self.mixing = np.asarray(cfg.mixing, dtype=np.float64)
+
+    def step(self, ppm: Array, action: Array) -> Array:
+        """Return the next PPM ``(N, 4)`` from the current one and an action; ``|dPPM| <= zeta`` always.
+
+        Raises ``ValueError`` on a non-finite action; actions outside ``[-1, 1]`` are clipped.
+        """
+        a = np.asarray(action, dtype=np.float64)
+        if not np.all(np.isfinite(a)):
+            raise ValueError("action contains a non-finite value")
+        return np.clip(ppm + self.zeta * np.clip(a, -1.0, 1.0), self.lo, self.hi)
+
+    def actuators_us(self, ppm: Array) -> Array:
+        """Actuator pulse widths ``(N, 4)`` (left motor, right motor, left servo, right servo)."""
+        return np.clip(self.centre + (ppm - self.centre) @ self.mixing.T, self.lo, self.hi)
+
+    def motor_fraction(self, actuators_us: Array) -> Array:
+        """Motor commands ``u`` in ``[0, 1]`` ``(N, 2)``; ``ppm_min`` is off."""
+        return (actuators_us[:, :2] - self.lo) / (self.hi - self.lo)
+
+    def servo_fraction(self, actuators_us: Array) -> Array:
+        """Servo commands in ``[-1, 1]`` ``(N, 2)``; ``centre_us`` is neutral."""
+        return (actuators_us[:, 2:] - self.centre) / (0.5 * (self.hi - self.lo))
+
+    def channels_for_motor_fraction(self, u: float) -> Array:
+        """The PPM ``(4,)`` that puts both motors at fraction ``u`` with the servos neutral (trim helper)."""
+        target = np.array([self.lo + u * (self.hi - self.lo)] * 2 + [self.centre] * 2)
+        return self.centre + np.linalg.solve(self.mixing, target - self.centre)
