@@ -1,0 +1,32 @@
+"""The actor's local copy of the policy network (CPU, one thread), refreshed from published weights."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+from learner.batch import PolicyWeights
+from learner.networks import Actor
+
+
+class LocalPolicy:
+    """Deterministic ``mu(s)`` in ``[-1, 1]`` on numpy arrays; ``version`` says which weights it holds."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int]) -> None:
+        self.net = Actor(obs_dim, act_dim, hidden)
+        self.net.eval()
+        self.version = 0
+
+    def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
+        """Actions for a batch of observations, shape ``(N, act_dim)``."""
+        with torch.no_grad():
+            return self.net(torch.as_tensor(np.asarray(obs, np.float32))).numpy()
+
+    def load(self, weights: PolicyWeights) -> None:
+        """Install newer weights; raises ``FloatingPointError`` (and keeps the old ones) if not finite."""
+        weights.check_finite()
+        self.net.load_state_dict({k: torch.from_numpy(np.array(v)) for k, v in weights.params.items()})
+        self.version = weights.version

@@ -1,0 +1,150 @@
+"""Append-only segment files that make a replay shard survive its own death.
+
+Each inserted batch is one record: ``b"TRB1" | u32 length | u32 crc32 | msgpack payload``. Records are
+written unbuffered (so a process crash loses nothing already inserted) and fsynced at most every
+``interval_s`` (so a machine crash loses at most that interval). A torn or corrupt record at the tail of
+a segment (a crash mid-write) is detected by length/CRC, reported, and skipped.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import struct
+import time
+import zlib
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import msgpack
+import numpy as np
+
+from learner.batch import TransitionBatch
+
+log = logging.getLogger(__name__)
+MAGIC = b"TRB1"
+HEADER = struct.Struct("<4sII")
+MAX_RECORD = 256 * 1024 * 1024
+_ALLOWED_KINDS = set("biuf")
+
+
+def encode_record(task: str, batch: TransitionBatch) -> bytes:
+    """Serialise one batch of ``task`` as a framed record."""
+    arrays = {
+        k: [v.dtype.str, list(v.shape), np.ascontiguousarray(v).tobytes()] for k, v in batch.arrays().items()
+    }
+    payload = msgpack.packb(
+        {"task": task, "source": batch.source, "actor_id": batch.actor_id, "arrays": arrays},
+        use_bin_type=True,
+    )
+    return HEADER.pack(MAGIC, len(payload), zlib.crc32(payload)) + payload
+
+
+def decode_payload(payload: bytes) -> tuple[str, TransitionBatch]:
+    """Parse a record payload; raises ``ValueError`` on anything but plain numeric arrays."""
+    obj = msgpack.unpackb(payload, raw=False)
+    arrays = {}
+    for name, (dtype_str, shape, data) in obj["arrays"].items():
+        dt = np.dtype(dtype_str)
+        if dt.kind not in _ALLOWED_KINDS:
+            raise ValueError(f"refusing dtype {dt} for {name}")
+        arrays[name] = np.frombuffer(data, dtype=dt).reshape(shape).copy()
+    return obj["task"], TransitionBatch(source=obj["source"], actor_id=obj["actor_id"], **arrays)
+
+
+@dataclass
+class _Segment:
+    path: Path
+    rows: dict[tuple[str, str], int] = field(default_factory=dict)
+
+
+class SegmentLog:
+    """The on-disk log of one replay shard: ``DIR/segment-000001.trb``, ..."""
+
+    def __init__(self, directory: Path, *, segment_rows: int, interval_s: float) -> None:
+        self.dir = Path(directory)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.segment_rows, self.interval_s = segment_rows, interval_s
+        self.segments: list[_Segment] = []
+        self.corrupt_records = 0
+        self._file = None
+        self._rows_in_current = 0
+        self._last_sync = time.monotonic()
+
+    def replay(self) -> Iterator[tuple[str, TransitionBatch]]:
+        """Yield every intact record on disk, oldest first (call once, before appending)."""
+        for path in sorted(self.dir.glob("segment-*.trb")):
+            seg = _Segment(path)
+            self.segments.append(seg)
+            for task, batch in self._read(path):
+                key = (task, batch.source)
+                seg.rows[key] = seg.rows.get(key, 0) + len(batch)
+                yield task, batch
+
+    def _read(self, path: Path) -> Iterator[tuple[str, TransitionBatch]]:
+        data = path.read_bytes()
+        pos = 0
+        while pos < len(data):
+            if len(data) - pos < HEADER.size:
+                self._corrupt(path, pos, "truncated header")
+                return
+            magic, length, crc = HEADER.unpack_from(data, pos)
+            payload = data[pos + HEADER.size : pos + HEADER.size + length]
+            if magic != MAGIC or length > MAX_RECORD or len(payload) != length or zlib.crc32(payload) != crc:
+                self._corrupt(path, pos, "bad magic, length or CRC")
+                return
+            try:
+                yield decode_payload(payload)
+            except (ValueError, KeyError, TypeError, msgpack.UnpackException) as e:
+                self._corrupt(path, pos, f"undecodable payload ({e})")
+            pos += HEADER.size + length
+
+    def _corrupt(self, path: Path, pos: int, why: str) -> None:
+        self.corrupt_records += 1
+        log.warning("replay segment %s: %s at byte %d; the rest of this segment is skipped", path, why, pos)
+
+    def append(self, task: str, batch: TransitionBatch) -> None:
+        """Write one batch; fsync if the interval has passed; rotate segments by size."""
+        if self._file is None or self._rows_in_current >= self.segment_rows:
+            self._rotate()
+        assert self._file is not None
+        self._file.write(encode_record(task, batch))
+        key = (task, batch.source)
+        seg = self.segments[-1]
+        seg.rows[key] = seg.rows.get(key, 0) + len(batch)
+        self._rows_in_current += len(batch)
+        if time.monotonic() - self._last_sync >= self.interval_s:
+            self.sync()
+
+    def sync(self) -> None:
+        """Force the current segment to stable storage."""
+        if self._file is not None:
+            os.fsync(self._file.fileno())
+        self._last_sync = time.monotonic()
+
+    def prune(self, capacity: dict[tuple[str, str], int]) -> None:
+        """Delete the oldest segments whose every row is already overwritten in the rings."""
+        while len(self.segments) > 1:
+            oldest, newer = self.segments[0], self.segments[1:]
+            if not all(sum(s.rows.get(k, 0) for s in newer) >= capacity.get(k, 0) for k in oldest.rows):
+                return
+            oldest.path.unlink(missing_ok=True)
+            self.segments.pop(0)
+
+    def _rotate(self) -> None:
+        if self._file is not None:
+            self.sync()
+            self._file.close()
+        last = int(self.segments[-1].path.stem.split("-")[1]) if self.segments else 0
+        path = self.dir / f"segment-{last + 1:06d}.trb"
+        self._file = open(path, "ab", buffering=0)
+        self.segments.append(_Segment(path))
+        self._rows_in_current = 0
+
+    def close(self) -> None:
+        """Sync and close the current segment."""
+        if self._file is not None:
+            self.sync()
+            self._file.close()
+            self._file = None

@@ -1,0 +1,155 @@
+"""The replay buffer: one table per task, one ring per source in a table, uniform or prioritized sampling.
+
+This is a plain class; ``distributed/remote.py`` runs it as a Ray actor (one per shard). A Ray actor runs
+one method at a time, so no locks are needed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from distributed.replay_config import ReplayConfig
+from distributed.ring import Ring
+from distributed.sumtree import SumTree
+from learner.batch import SOURCES, SampleBatch, TransitionBatch
+
+MAX_SHARDS = 64
+
+
+def encode_keys(idx: NDArray[np.int64], source: int, shard: int) -> NDArray[np.int64]:
+    """Pack (insertion index, source, shard) into one int64 key per row."""
+    return (idx * len(SOURCES) + source) * MAX_SHARDS + shard
+
+
+def decode_keys(keys: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Inverse of :func:`encode_keys`: ``(idx, source, shard)``."""
+    keys = np.asarray(keys, np.int64)
+    rest, shard = np.divmod(keys, MAX_SHARDS)
+    idx, source = np.divmod(rest, len(SOURCES))
+    return idx, source, shard
+
+
+@dataclass
+class TableStats:
+    """Counters of one table, reported in the status line."""
+
+    inserted: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SOURCES, 0))
+    sampled: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SOURCES, 0))
+    rejected: int = 0
+    actor_versions: dict[str, int] = field(default_factory=dict)
+
+
+class Table:
+    """The transitions of one task: a :class:`Ring` (and optionally a :class:`SumTree`) per source."""
+
+    def __init__(self, obs_dim: int, act_dim: int, cfg: ReplayConfig, shard: int = 0) -> None:
+        self.obs_dim, self.act_dim, self.cfg, self.shard = obs_dim, act_dim, cfg, shard
+        self.rings = {s: Ring(cfg.capacity_of(s), obs_dim, act_dim) for s in SOURCES}
+        self.trees = {s: SumTree(cfg.capacity_of(s)) for s in SOURCES} if cfg.prioritized else {}
+        self.max_priority = 1.0
+        self.actor_ids: list[str] = []
+        self.stats = TableStats()
+
+    @property
+    def size(self) -> int:
+        """Rows held over all sources."""
+        return sum(r.size for r in self.rings.values())
+
+    def sizes(self) -> dict[str, int]:
+        """Rows held per source."""
+        return {s: r.size for s, r in self.rings.items()}
+
+    def insert(self, batch: TransitionBatch) -> int:
+        """Validate and append ``batch``; returns rows stored. Raises ``ValueError`` on bad data."""
+        batch.validate(self.obs_dim, self.act_dim)
+        if batch.actor_id not in self.actor_ids:
+            self.actor_ids.append(batch.actor_id)
+        rows = batch.arrays()
+        rows["actor_index"] = np.full(len(batch), self.actor_ids.index(batch.actor_id), np.int16)
+        idx = self.rings[batch.source].insert(rows)
+        if self.trees:
+            self.trees[batch.source].set(
+                idx % self.rings[batch.source].capacity, np.full(len(idx), self.max_priority)
+            )
+        self.stats.inserted[batch.source] += len(batch)
+        self.stats.actor_versions[batch.actor_id] = int(batch.policy_version.max())
+        return len(batch)
+
+    def can_sample(self, batch_size: int) -> bool:
+        """The rate limiter: enough data (``min_size``) and under the samples-per-insert cap."""
+        if self.size < max(self.cfg.min_size, 1):
+            return False
+        spi = self.cfg.samples_per_insert
+        if spi is None:
+            return True
+        inserted = sum(self.stats.inserted.values())
+        sampled = sum(self.stats.sampled.values())
+        return sampled + batch_size <= spi * inserted + self.cfg.samples_per_insert_buffer
+
+    def source_counts(self, batch_size: int, rng: np.random.Generator) -> dict[str, int]:
+        """How many rows of the batch come from each source (configured fractions over non-empty rings)."""
+        sizes = self.sizes()
+        present = [s for s in SOURCES if sizes[s] > 0]
+        if self.cfg.source_fractions:
+            weights = np.array([self.cfg.source_fractions.get(s, 0.0) for s in present])
+            if weights.sum() == 0:
+                weights = np.array([sizes[s] for s in present], float)
+        else:
+            weights = np.array([sizes[s] for s in present], float)
+        counts = rng.multinomial(batch_size, weights / weights.sum())
+        return dict(zip(present, counts.tolist(), strict=True))
+
+    def sample(self, batch_size: int, rng: np.random.Generator) -> SampleBatch | None:
+        """Draw a batch, or ``None`` if the rate limiter says not yet."""
+        if not self.can_sample(batch_size):
+            self.stats.rejected += 1
+            return None
+        parts: list[dict[str, NDArray[np.generic]]] = []
+        for source, k in self.source_counts(batch_size, rng).items():
+            if k:
+                parts.append(self._sample_source(source, k, rng))
+                self.stats.sampled[source] += k
+        out = {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
+        out.pop("actor_index")
+        return SampleBatch(**out)
+
+    def _sample_source(self, source: str, k: int, rng: np.random.Generator) -> dict[str, NDArray[np.generic]]:
+        ring, s = self.rings[source], SOURCES.index(source)
+        if self.trees:
+            tree = self.trees[source]
+            mass = (np.arange(k) + rng.random(k)) * (tree.total / k)  # stratified, as Schaul et al.
+            slots = np.minimum(tree.find(np.minimum(mass, tree.total * (1 - 1e-12))), ring.capacity - 1)
+            idx = (
+                ring.newest_indices()[0] + (slots - ring.newest_indices()[0] % ring.capacity) % ring.capacity
+            )
+            prob = tree.get(slots) / tree.total
+            weights = (ring.size * prob) ** (-self.cfg.priority_beta)
+            weights = weights / weights.max()
+        else:
+            idx = ring.total - ring.size + rng.integers(0, ring.size, k)
+            weights = np.ones(k)
+        rows = ring.gather(idx)
+        rows["weights"] = weights.astype(np.float32)
+        rows["keys"] = encode_keys(idx, s, self.shard)
+        rows["source_index"] = np.full(k, s, np.int8)
+        return rows
+
+    def update_priorities(self, keys: NDArray[np.int64], td_abs: NDArray[np.floating]) -> int:
+        """Set ``p = (|td| + eps) ** alpha`` for rows still held; returns how many were updated."""
+        if not self.trees:
+            return 0
+        idx, src, _ = decode_keys(keys)
+        prio = (np.abs(np.asarray(td_abs, np.float64)) + self.cfg.priority_eps) ** self.cfg.priority_alpha
+        updated = 0
+        for s, source in enumerate(SOURCES):
+            ring = self.rings[source]
+            mask = (src == s) & ring.live(idx)
+            if mask.any():
+                self.trees[source].set(idx[mask] % ring.capacity, prio[mask])
+                updated += int(mask.sum())
+        if updated:
+            self.max_priority = max(self.max_priority, float(prio.max()))
+        return updated

@@ -1,0 +1,93 @@
+"""One replay shard: a :class:`Table` per task, persisted to an append-only :class:`SegmentLog`."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from distributed.persistence import SegmentLog
+from distributed.replay import Table
+from distributed.replay_config import ReplayConfig
+from learner.batch import SOURCES, SampleBatch, TransitionBatch
+
+log = logging.getLogger(__name__)
+
+
+class ReplayShard:
+    """The tables of every task of a run, in one process; restores itself from ``persist_dir``."""
+
+    def __init__(
+        self,
+        specs: dict[str, tuple[int, int]],
+        cfg: ReplayConfig,
+        *,
+        shard: int = 0,
+        persist_dir: str | Path | None = None,
+        seed: int = 0,
+    ) -> None:
+        self.cfg, self.shard = cfg, shard
+        self.rng = np.random.default_rng(seed + 1000 * shard)
+        self.tables = {task: Table(od, ad, cfg, shard) for task, (od, ad) in specs.items()}
+        self.restored_rows = 0
+        self.log: SegmentLog | None = None
+        if persist_dir is not None and cfg.persist:
+            self.log = SegmentLog(
+                Path(persist_dir), segment_rows=cfg.segment_rows, interval_s=cfg.persist_interval_s
+            )
+            for task, batch in self.log.replay():
+                if task in self.tables:
+                    self.restored_rows += self.tables[task].insert(batch)
+            if self.restored_rows:
+                log.info("replay shard %d restored %d rows from %s", shard, self.restored_rows, persist_dir)
+
+    def _table(self, task: str) -> Table:
+        try:
+            return self.tables[task]
+        except KeyError:
+            raise ValueError(f"unknown task {task!r}; this replay holds {sorted(self.tables)}") from None
+
+    def insert(self, task: str, batch: TransitionBatch) -> int:
+        """Store ``batch`` in ``task``'s table (validated first), then append it to the on-disk log."""
+        n = self._table(task).insert(batch)
+        if self.log is not None:
+            self.log.append(task, batch)
+            self.log.prune({(t, s): self.cfg.capacity_of(s) for t in self.tables for s in SOURCES})
+        return n
+
+    def sample(self, task: str, batch_size: int) -> SampleBatch | None:
+        """A batch from ``task``'s table, or ``None`` while the rate limiter holds sampling back."""
+        return self._table(task).sample(batch_size, self.rng)
+
+    def update_priorities(self, task: str, keys: NDArray[np.int64], td_abs: NDArray[np.floating]) -> int:
+        """Forward priority updates to ``task``'s table."""
+        return self._table(task).update_priorities(keys, td_abs)
+
+    def sizes(self) -> dict[str, int]:
+        """Rows held per task."""
+        return {task: t.size for task, t in self.tables.items()}
+
+    def stats(self) -> dict[str, Any]:
+        """Sizes, insert/sample counts per source and the newest policy version seen per actor."""
+        return {
+            task: {
+                "size": t.sizes(),
+                "inserted": dict(t.stats.inserted),
+                "sampled": dict(t.stats.sampled),
+                "actor_versions": dict(t.stats.actor_versions),
+                "corrupt_records": self.log.corrupt_records if self.log else 0,
+            }
+            for task, t in self.tables.items()
+        }
+
+    def sync(self) -> None:
+        """fsync the on-disk log now (called at checkpoints and at exit)."""
+        if self.log is not None:
+            self.log.sync()
+
+    def nbytes(self) -> int:
+        """Bytes held by the rings (for the memory benchmark)."""
+        return sum(r.nbytes() for t in self.tables.values() for r in t.rings.values())

@@ -1,0 +1,30 @@
+"""Typed hyperparameters of one agent (validated: unknown keys and bad values are rejected by name)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class AgentConfig(BaseModel):
+    """DDPG (Lillicrap et al. 2016) with TD3 (Fujimoto et al. 2018) as an option."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    algo: Literal["ddpg", "td3"] = "ddpg"
+    actor_hidden: tuple[int, ...] = Field((400, 300), min_length=1)
+    critic_hidden: tuple[int, ...] = Field((400, 300), min_length=1)
+    critic_action_layer: int = Field(1, ge=0, description="hidden layer the action enters (0 = input)")
+    actor_lr: float = Field(1e-4, gt=0)
+    critic_lr: float = Field(1e-3, gt=0)
+    critic_weight_decay: float = Field(0.0, ge=0)
+    gamma: float = Field(0.99, gt=0, le=1)
+    tau: float = Field(1e-3, gt=0, le=1)
+    batch_size: int = Field(64, ge=1)
+    n_step: int = Field(1, ge=1)
+    grad_clip_norm: float | None = Field(None, gt=0)
+    policy_delay: int = Field(2, ge=1, description="TD3: actor/target update every k critic updates")
+    target_noise: float = Field(0.2, ge=0, description="TD3: std of target policy smoothing noise")
+    target_noise_clip: float = Field(0.5, ge=0)
+    device: str = "cpu"

@@ -1,0 +1,146 @@
+"""DDPG (Lillicrap et al. 2016) and TD3 (Fujimoto et al. 2018): one ``update`` per sampled batch."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+from torch import nn
+
+from learner.batch import PolicyWeights, SampleBatch
+from learner.config import AgentConfig
+from learner.networks import Actor, Critic
+
+
+@dataclass(frozen=True)
+class UpdateResult:
+    """What one update reports: scalar metrics and ``|TD error|`` per sample (for priorities)."""
+
+    critic_loss: float
+    actor_loss: float | None
+    mean_q: float
+    td_abs: NDArray[np.float32]
+
+
+def soft_update_(target: nn.Module, online: nn.Module, tau: float) -> None:
+    """Polyak averaging in place: ``theta_target <- tau * theta + (1 - tau) * theta_target``."""
+    with torch.no_grad():
+        for t, o in zip(target.parameters(), online.parameters(), strict=True):
+            t.lerp_(o, tau)
+
+
+def td_target(
+    reward: torch.Tensor, discount: torch.Tensor, terminated: torch.Tensor, next_q: torch.Tensor
+) -> torch.Tensor:
+    """``y = r + discount * (1 - terminated) * Q'(s', mu'(s'))``: bootstrap unless the episode terminated.
+
+    A time-limit truncation is not a termination, so it bootstraps.
+    """
+    return reward + discount * (1.0 - terminated) * next_q
+
+
+class DDPGLearner:
+    """Owns the actor, the critic(s), their targets and optimisers."""
+
+    def __init__(self, obs_dim: int, act_dim: int, cfg: AgentConfig, seed: int = 0) -> None:
+        torch.manual_seed(seed)
+        self.cfg, self.obs_dim, self.act_dim = cfg, obs_dim, act_dim
+        self.device = torch.device(cfg.device)
+        n_critics = 2 if cfg.algo == "td3" else 1
+        self.actor = Actor(obs_dim, act_dim, cfg.actor_hidden).to(self.device)
+        self.critics = nn.ModuleList(
+            Critic(obs_dim, act_dim, cfg.critic_hidden, cfg.critic_action_layer) for _ in range(n_critics)
+        ).to(self.device)
+        self.actor_target = copy.deepcopy(self.actor)  # hard copy at start
+        self.critics_target = copy.deepcopy(self.critics)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
+        self.critic_opt = torch.optim.Adam(
+            self.critics.parameters(), lr=cfg.critic_lr, weight_decay=cfg.critic_weight_decay
+        )
+        self.updates = 0
+        self.version = 0
+
+    def _tensors(self, b: SampleBatch) -> tuple[torch.Tensor, ...]:
+        def t(x: NDArray[np.generic]) -> torch.Tensor:
+            return torch.as_tensor(np.asarray(x, np.float32), device=self.device)
+
+        return t(b.obs), t(b.action), t(b.reward), t(b.next_obs), t(b.terminated), t(b.discount), t(b.weights)
+
+    def update(self, batch: SampleBatch) -> UpdateResult:
+        """One critic step on the TD target and (every ``policy_delay`` for TD3) one actor step.
+
+        Raises ``FloatingPointError`` if a loss is NaN/Inf, before the bad gradient is applied.
+        """
+        cfg = self.cfg
+        obs, act, rew, next_obs, term, disc, w = self._tensors(batch)
+        with torch.no_grad():
+            next_act = self.actor_target(next_obs)
+            if cfg.algo == "td3":
+                noise = (torch.randn_like(next_act) * cfg.target_noise).clamp(
+                    -cfg.target_noise_clip, cfg.target_noise_clip
+                )
+                next_act = (next_act + noise).clamp(-1.0, 1.0)
+            next_q = torch.min(
+                torch.stack([c(next_obs, next_act)[:, 0] for c in self.critics_target]), 0
+            ).values
+            y = td_target(rew, disc, term, next_q)
+        qs = [c(obs, act)[:, 0] for c in self.critics]
+        critic_loss = sum((w * (q - y) ** 2).mean() for q in qs)
+        self._step(self.critic_opt, critic_loss, self.critics, "critic")
+
+        actor_loss = None
+        self.updates += 1
+        if cfg.algo == "ddpg" or self.updates % cfg.policy_delay == 0:
+            actor_loss_t = -self.critics[0](obs, self.actor(obs))[
+                :, 0
+            ].mean()  # deterministic policy gradient
+            self._step(self.actor_opt, actor_loss_t, self.actor, "actor")
+            actor_loss = float(actor_loss_t)
+            soft_update_(self.actor_target, self.actor, cfg.tau)
+            soft_update_(self.critics_target, self.critics, cfg.tau)
+        td_abs = (qs[0] - y).abs().detach().cpu().numpy().astype(np.float32)
+        return UpdateResult(float(critic_loss), actor_loss, float(qs[0].mean()), td_abs)
+
+    def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
+        if not torch.isfinite(loss):
+            raise FloatingPointError(f"{name} loss is {float(loss)} at update {self.updates}; stopping")
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        if self.cfg.grad_clip_norm is not None:
+            nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip_norm)
+        opt.step()
+
+    def publish(self) -> PolicyWeights:
+        """Bump the version and return the actor's weights; raises if any weight is not finite."""
+        params = {k: v.detach().cpu().numpy().copy() for k, v in self.actor.state_dict().items()}
+        weights = PolicyWeights(self.version + 1, params)
+        weights.check_finite()
+        self.version += 1
+        return weights
+
+    def state_dict(self) -> dict[str, object]:
+        """Everything needed to resume: networks, targets, optimisers, counters (tensors and ints only)."""
+        return {
+            "actor": self.actor.state_dict(),
+            "critics": self.critics.state_dict(),
+            "actor_target": self.actor_target.state_dict(),
+            "critics_target": self.critics_target.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "updates": self.updates,
+            "version": self.version,
+        }
+
+    def load_state_dict(self, state: dict[str, object]) -> None:
+        """Restore what :meth:`state_dict` returned."""
+        self.actor.load_state_dict(state["actor"])  # type: ignore[arg-type]
+        self.critics.load_state_dict(state["critics"])  # type: ignore[arg-type]
+        self.actor_target.load_state_dict(state["actor_target"])  # type: ignore[arg-type]
+        self.critics_target.load_state_dict(state["critics_target"])  # type: ignore[arg-type]
+        self.actor_opt.load_state_dict(state["actor_opt"])  # type: ignore[arg-type]
+        self.critic_opt.load_state_dict(state["critic_opt"])  # type: ignore[arg-type]
+        self.updates = int(state["updates"])  # type: ignore[arg-type]
+        self.version = int(state["version"])  # type: ignore[arg-type]
