@@ -8,6 +8,7 @@ truncation, action validation); :class:`SingleEnv` turns the same task with ``N 
 A task implements :class:`BatchTask`::
 
     task.reset(rows, rng)        # re-initialise the copies where rows is True
+                                 # (called as reset(rows, rng, options=...) when env.reset got options)
     r, term, info = task.step(a) # advance every copy by one control period, a in [-1, 1]^(N, act_dim)
     obs = task.observe()         # (N, obs_dim) float32
 """
@@ -45,6 +46,16 @@ class BatchTask(Protocol):
 
 
 TaskFactory = Callable[[int], BatchTask]
+
+
+def reset_task(
+    task: BatchTask, rows: NDArray[np.bool_], rng: np.random.Generator, options: dict[str, Any] | None
+) -> None:
+    """``task.reset(rows, rng)``, forwarding non-empty ``env.reset(options=...)`` as ``options=``."""
+    if options:
+        task.reset(rows, rng, options=options)  # type: ignore[call-arg]
+    else:
+        task.reset(rows, rng)
 
 
 def validate_action(action: Any, num_envs: int, space: spaces.Box) -> NDArray[np.float64]:
@@ -115,7 +126,7 @@ class BatchedVectorEnv(VectorEnv):
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Reset every copy; ``seed`` seeds the one generator all copies draw from."""
         super().reset(seed=seed if not isinstance(seed, list) else seed[0])
-        self.task.reset(np.ones(self.num_envs, bool), self.np_random)
+        reset_task(self.task, np.ones(self.num_envs, bool), self.np_random, options)
         self._episodes.steps[:] = 0
         return self.task.observe(), {}
 
@@ -158,7 +169,7 @@ class SingleEnv(gym.Env):
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Start a new episode."""
         super().reset(seed=seed)
-        self.task.reset(np.ones(1, bool), self.np_random)
+        reset_task(self.task, np.ones(1, bool), self.np_random, options)
         self._episodes.steps[:] = 0
         return self.task.observe()[0], {}
 
