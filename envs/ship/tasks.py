@@ -106,7 +106,8 @@ class ShipTask:
         if self._obstacles is not None:
             segs, valid = np.zeros((len(idx), width, 4)), np.zeros((len(idx), width), bool)
             for i, s in enumerate(scen):
-                segs[i, : len(s.obstacles)], valid[i, : len(s.obstacles)] = s.obstacles, True
+                segs[i, : len(s.obstacles)] = np.reshape(s.obstacles, (-1, 4))
+                valid[i, : len(s.obstacles)] = True
             self._set_segments(idx, segs, valid)
         self.target[idx] = [[s.target.x, s.target.y] for s in scen]
         pose = np.array([[s.start.x, s.start.y, s.start.psi] for s in scen])
