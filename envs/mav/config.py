@@ -30,11 +30,13 @@ Vec3 = tuple[float, float, float]
 NonNeg = Annotated[float, Field(ge=0.0)]
 
 
-class _Frozen(BaseModel):
+class FrozenConfig(BaseModel):
+    """Base of every MAV config: immutable, unknown fields rejected."""
+
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
-class AirframeConfig(_Frozen):
+class AirframeConfig(FrozenConfig):
     """Rigid body, wings, motors and servos (§2.3-2.5). Body frame: x forward, y left, z up."""
 
     mass_kg: PositiveFloat = NOMINAL_MASS_KG
@@ -63,7 +65,7 @@ class AirframeConfig(_Frozen):
     h_below_m: NonNeg = 0.05  # lowest point below the CoM (floor contact)
 
 
-class StringConfig(_Frozen):
+class StringConfig(FrozenConfig):
     """The tether: a unilateral spring-damper from the ceiling anchor (§2.6)."""
 
     length_m: PositiveFloat = 2.9
@@ -72,7 +74,7 @@ class StringConfig(_Frozen):
     attach_height_m: float = 0.02  # attachment point above the CoM, body z
 
 
-class RoomConfig(_Frozen):
+class RoomConfig(FrozenConfig):
     """Vicon room geometry (world frame, z up, metres): the anchor and the allowed box."""
 
     anchor_m: Vec3 = (0.0, 0.0, 3.2)
@@ -80,6 +82,8 @@ class RoomConfig(_Frozen):
     box_max_m: Vec3 = (3.0, 3.0, 3.2)
     ceiling_margin_m: NonNeg = 0.15  # terminate above box_max z - this (string near horizontal)
     wall_margin_m: NonNeg = 0.1
+    floor_stiffness_n_per_m: NonNeg = 500.0  # contact spring at the lowest point (h_below under the CoM)
+    floor_damping_ratio: NonNeg = 1.0
 
     @model_validator(mode="after")
     def _anchor_inside(self) -> RoomConfig:
@@ -92,7 +96,7 @@ class RoomConfig(_Frozen):
         return self
 
 
-class MocapConfig(_Frozen):
+class MocapConfig(FrozenConfig):
     """Motion capture: sampling, noise, latency and the rig's estimator (§4)."""
 
     rate_hz: PositiveFloat = 100.0
@@ -112,7 +116,7 @@ MIXED_MIXING = ((1.0, 1.0, 0.0, 0.0), (1.0, -1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 1.0
 Row4 = tuple[float, float, float, float]
 
 
-class ActionConfig(_Frozen):
+class ActionConfig(FrozenConfig):
     """Action cast (report §4.3): ``PPM += zeta * a``, clipped; PPM -> actuators by a 4x4 mixing matrix.
 
     ``mixing`` maps channel deviations from ``centre_us`` to actuator deviations (rows: left motor,
@@ -137,14 +141,14 @@ class ActionConfig(_Frozen):
         return self
 
 
-class DisturbanceConfig(_Frozen):
+class DisturbanceConfig(FrozenConfig):
     """Constant external force (world) and moment (body) when randomisation is off."""
 
     force_n: Vec3 = (0.0, 0.0, 0.0)
     moment_n_m: Vec3 = (0.0, 0.0, 0.0)
 
 
-class RandomisationConfig(_Frozen):
+class RandomisationConfig(FrozenConfig):
     """Domain-randomisation ranges of §2.8 (see the module docstring for the span semantics)."""
 
     enabled: bool = True
@@ -192,7 +196,7 @@ class RandomisationConfig(_Frozen):
         return self
 
 
-class MavConfig(_Frozen):
+class MavConfig(FrozenConfig):
     """The whole MAV simulator: timing, gravity and every sub-config."""
 
     control_hz: PositiveFloat = 5.0

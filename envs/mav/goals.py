@@ -1,0 +1,163 @@
+"""The goals' geometry, rewards and termination: pure functions of the raw 23-value observation.
+
+Nothing here reads the true state, so the rig computes exactly the same reward and termination from
+mocap and its own PPM. Every function takes ``obs`` (N, 23) raw, ``prev_ppm`` (N, 4) (the PPM before
+this step's action), the rig's :class:`MavConfig` and the goal's config, and returns
+``(terms, terminated)``: a dict of reward terms (their sum is the reward) and a bool array.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field, PositiveFloat
+
+from envs.mav.config import FrozenConfig, MavConfig, NonNeg, Vec3
+from envs.mav.layout import POS, PPM, QUAT, VEL
+
+Array = NDArray[np.float64]
+Terms = dict[str, Array]
+
+
+class GoalConfig(FrozenConfig):
+    """Weights shared by every goal."""
+
+    climb_weight: float = 1.0  # reward per m/s of upward velocity
+    wear_weight: NonNeg = 0.05  # penalty per zeta of |dPPM|, averaged over the 4 channels
+    crash_penalty: NonNeg = 10.0  # on a safety termination (floor, ceiling, walls)
+
+
+class StringClimbGoal(GoalConfig):
+    """Goal 1: climb from hanging at rest; the string may carry the MAV."""
+
+    swing_m: NonNeg = 0.1  # initial horizontal offset, uniform in +-swing_m per axis
+
+
+class CylinderClimbGoal(StringClimbGoal):
+    """Goal 2: above ``gate_z_m`` (default: where the cylinder meets the string's sphere) climbing counts
+    only inside the vertical cylinder of ``radius_m`` about the anchor, and leaving it is penalised."""
+
+    radius_m: PositiveFloat = 0.5
+    gate_z_m: float | None = None
+    outside_weight: NonNeg = 2.0  # penalty per metre outside the cylinder, above the gate
+
+
+class FreeFlightGoal(GoalConfig):
+    """Goal 3: released with the string slack, PPM near hover; terminated on a taut string or outside the
+    cone (apex at the anchor, vertical axis, ``cone_half_angle_deg``)."""
+
+    release_depth_m: PositiveFloat = 2.0  # release point below the anchor, on its vertical
+    release_radius_m: NonNeg = 0.05
+    attitude_deg: NonNeg = 10.0
+    rate_rad_s: NonNeg = 0.5
+    ppm_spread_us: NonNeg = 50.0  # initial PPM = trim (hover) + U[-spread, spread] per channel
+    taut_epsilon_m: PositiveFloat = 0.02
+    cone_half_angle_deg: float = Field(default=15.0, gt=0.0, lt=90.0)
+    upright_weight: float = 0.2  # per unit of body-z . world-z
+    alive_bonus: float = 0.1
+    crash_penalty: NonNeg = 0.0  # only good experience is stored: no terminal penalty by default
+
+
+class WaypointGoal(FreeFlightGoal):
+    """Next step: from a free-flight release, reach ``waypoint_m`` (world) and hover still there."""
+
+    waypoint_m: Vec3 = (0.0, 0.0, 1.5)
+    distance_weight: NonNeg = 1.0
+    hover_weight: NonNeg = 1.0
+    hover_radius_m: PositiveFloat = 0.1
+    hover_speed_m_s: PositiveFloat = 0.2
+    climb_weight: float = 0.0
+
+
+def unsafe(obs: Array, cfg: MavConfig) -> NDArray[np.bool_]:
+    """Floor contact, near the ceiling, at a wall, or a non-finite observation."""
+    room, p = cfg.room, obs[:, POS]
+    lo = np.asarray(room.box_min_m) + room.wall_margin_m
+    hi = np.asarray(room.box_max_m) - room.wall_margin_m
+    out = (p[:, :2] < lo[:2]).any(axis=1) | (p[:, :2] > hi[:2]).any(axis=1)
+    out |= p[:, 2] - cfg.airframe.h_below_m < room.box_min_m[2]
+    out |= p[:, 2] > room.box_max_m[2] - room.ceiling_margin_m
+    return out | ~np.isfinite(obs).all(axis=1)
+
+
+def distance_to_anchor(obs: Array, cfg: MavConfig) -> Array:
+    """Distance (N,) from the string's attachment point (from the observed pose) to the anchor."""
+    x, y, z, w = obs[:, QUAT].T
+    h = cfg.string.attach_height_m
+    body_z = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
+    e = obs[:, POS] + h * body_z - np.asarray(cfg.room.anchor_m)
+    return np.sqrt((e * e).sum(axis=1))
+
+
+def radial_distance(obs: Array, cfg: MavConfig) -> Array:
+    """Horizontal distance (N,) of the observed position from the anchor's vertical."""
+    d = obs[:, :2] - np.asarray(cfg.room.anchor_m[:2])
+    return np.sqrt((d * d).sum(axis=1))
+
+
+def gate_height(cfg: MavConfig, goal: CylinderClimbGoal) -> float:
+    """Height above which goal 2's cylinder rule applies (default: cylinder meets the string sphere)."""
+    if goal.gate_z_m is not None:
+        return goal.gate_z_m
+    drop = math.sqrt(max(cfg.string.length_m**2 - goal.radius_m**2, 0.0))
+    return cfg.room.anchor_m[2] - drop - cfg.string.attach_height_m
+
+
+def _common(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: GoalConfig) -> tuple[Terms, Array]:
+    wear = np.abs(obs[:, PPM] - prev_ppm).mean(axis=1) / cfg.action.zeta_us
+    crash = unsafe(obs, cfg)
+    return {"r_wear": -goal.wear_weight * wear, "r_crash": -goal.crash_penalty * crash}, crash
+
+
+def string_climb(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: StringClimbGoal) -> tuple[Terms, Array]:
+    """Goal 1: reward upward velocity (negative when descending)."""
+    terms, done = _common(obs, prev_ppm, cfg, goal)
+    terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2]
+    return terms, done
+
+
+def cylinder_climb(
+    obs: Array, prev_ppm: Array, cfg: MavConfig, goal: CylinderClimbGoal
+) -> tuple[Terms, Array]:
+    """Goal 2: climbing rewarded only above the gate inside the cylinder; outside it above the gate is
+    penalised in proportion to the distance."""
+    terms, done = _common(obs, prev_ppm, cfg, goal)
+    above = obs[:, POS.start + 2] >= gate_height(cfg, goal)
+    outside = np.maximum(radial_distance(obs, cfg) - goal.radius_m, 0.0)
+    terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2] * (above & (outside == 0.0))
+    terms["r_outside"] = -goal.outside_weight * outside * above
+    return terms, done
+
+
+def _flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoal) -> tuple[Terms, Array]:
+    """Free-flight terms and termination: leaning on the string (geometry) or leaving the cone."""
+    terms, done = _common(obs, prev_ppm, cfg, goal)
+    taut = distance_to_anchor(obs, cfg) >= cfg.string.length_m - goal.taut_epsilon_m
+    depth = cfg.room.anchor_m[2] - obs[:, POS.start + 2]
+    cone = radial_distance(obs, cfg) > depth * math.tan(math.radians(goal.cone_half_angle_deg))
+    qx, qy = obs[:, QUAT.start], obs[:, QUAT.start + 1]
+    terms["r_upright"] = goal.upright_weight * (1.0 - 2.0 * (qx * qx + qy * qy))
+    terms["r_alive"] = np.full(obs.shape[0], goal.alive_bonus)
+    return terms, done | taut | cone
+
+
+def free_flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoal) -> tuple[Terms, Array]:
+    """Goal 3: climb untethered, upright; terminated the moment the string would carry the MAV."""
+    terms, done = _flight(obs, prev_ppm, cfg, goal)
+    terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2]
+    return terms, done
+
+
+def waypoint(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: WaypointGoal) -> tuple[Terms, Array]:
+    """Waypoint: penalise the distance to the waypoint, reward being still close to it."""
+    terms, done = _flight(obs, prev_ppm, cfg, goal)
+    dist = np.linalg.norm(obs[:, POS] - np.asarray(goal.waypoint_m), axis=1)
+    speed = np.linalg.norm(obs[:, VEL], axis=1)
+    terms["r_distance"] = -goal.distance_weight * dist
+    terms["r_hover"] = goal.hover_weight * np.exp(
+        -((dist / goal.hover_radius_m) ** 2 + (speed / goal.hover_speed_m_s) ** 2)
+    )
+    terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2]
+    return terms, done

@@ -1,0 +1,138 @@
+"""One control period of N tethered MAVs: PPM cast, action latency, physics substeps, mocap (spec §3).
+
+:class:`MavSim` is the part shared by every goal and by the rig emulator: it owns the parameters, the
+true state, the PPM channels and the mocap estimator, and knows nothing about rewards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from envs.mav import quat
+from envs.mav.config import MavConfig
+from envs.mav.layout import OBS_DIM, PPM
+from envs.mav.mocap import MocapEstimator, noisy_pose
+from envs.mav.params import MavParams, sample
+from envs.mav.physics import MavPhysics, MavState
+from envs.mav.ppm import PpmCast
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class InitialState:
+    """Start of an episode for ``n`` envs: pose, velocity, body rates (component-major) and PPM (n, 4).
+    Motors start at the steady frequency of ``ppm`` and the wings at their commanded tilt."""
+
+    p: Array
+    q: Array
+    v: Array
+    w: Array
+    ppm: Array
+
+
+@dataclass
+class StepStats:
+    """Per-env string statistics over one control period (for ``info``, never the observation)."""
+
+    tension_mean: Array
+    tension_max: Array
+    taut_fraction: Array
+    lean_ratio: Array  # mean vertical string force / (m g)
+
+
+class MavSim:
+    """N MAVs with actuators, string and motion capture, stepped one control period at a time."""
+
+    def __init__(self, num_envs: int, cfg: MavConfig) -> None:
+        self.cfg = cfg
+        self.num_envs = num_envs
+        self.params = MavParams.nominal(cfg, num_envs)
+        self.state = MavState.zeros(num_envs)
+        self.physics = MavPhysics(cfg, self.params, self.state)
+        self.cast = PpmCast(cfg.action)
+        self.mocap = MocapEstimator(num_envs, cfg.mocap)
+        self.ppm = np.tile(self.cast.trim, (num_envs, 1))
+        self.wear = np.zeros((num_envs, 4))
+        self._f_ss = np.zeros((2, num_envs))
+        self._delta_cmd = np.zeros((2, num_envs))
+        self._rng = np.random.default_rng(0)
+
+    def reset(self, rows: NDArray[np.bool_], rng: np.random.Generator, init: InitialState) -> None:
+        """Redraw the parameters of ``rows`` and start them from ``init``; ``rng`` also drives mocap noise."""
+        self._rng = rng
+        sample(self.params, self.cfg, rows, rng)
+        self.physics.refresh()
+        s = self.state
+        s.p[:, rows], s.q[:, rows], s.v[:, rows], s.w[:, rows] = init.p, init.q, init.v, init.w
+        self.ppm[rows] = init.ppm
+        self.wear[rows] = 0.0
+        f_ss, delta_cmd = self._targets(self.ppm)
+        self._f_ss[:, rows], self._delta_cmd[:, rows] = f_ss[:, rows], delta_cmd[:, rows]
+        s.f[:, rows], s.delta[:, rows], s.delta_dot[:, rows] = f_ss[:, rows], delta_cmd[:, rows], 0.0
+        w0 = (
+            init.w if self.mocap.body_frame else np.einsum("ijn,jn->in", quat.rotation_matrix(init.q), init.w)
+        )
+        self.mocap.reset(rows, init.p, init.q, init.v, w0)
+
+    def _targets(self, ppm: Array) -> tuple[Array, Array]:
+        act = self.cast.actuators_us(ppm)
+        return self.physics.targets(self.cast.motor_fraction(act), self.cast.servo_fraction(act))
+
+    def step(self, action: Array) -> StepStats:
+        """Apply ``action`` (N, 4) to the PPM, then run one control period of substeps and mocap ticks.
+
+        The new PPM reaches the actuators after each env's action latency (zero-order hold before).
+        """
+        cfg, p = self.cfg, self.params
+        new_ppm = self.cast.step(self.ppm, action)
+        self.wear += np.abs(new_ppm - self.ppm)
+        self.ppm = new_ppm
+        f_new, delta_new = self._targets(new_ppm)
+        latency = p.action_latency
+        last_switch = int(latency.max())
+        every, n = cfg.mocap_every, self.num_envs
+        noise = self._rng.standard_normal((cfg.substeps // every, 6, n))
+        t_sum, t_max, taut, lift = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        phys = self.physics
+        for k in range(cfg.substeps):
+            if k <= last_switch:
+                switch = latency == k
+                np.copyto(self._f_ss, f_new, where=switch)
+                np.copyto(self._delta_cmd, delta_new, where=switch)
+            phys.substep(self._f_ss, self._delta_cmd)
+            t_sum += phys.tension
+            np.maximum(t_max, phys.tension, out=t_max)
+            taut += phys.tension > 0.0
+            lift += phys.string_lift
+            if (k + 1) % every == 0:
+                pose = noisy_pose(self.state.p, self.state.q, p.sigma_pos, p.sigma_rot, noise[k // every])
+                self.mocap.push(*pose)
+        steps = cfg.substeps
+        weight = p.mass * cfg.gravity_m_s2
+        return StepStats(t_sum / steps, t_max, taut / steps, lift / (steps * weight))
+
+    def observe_raw(self) -> Array:
+        """The 23 raw observation values ``(N, 23)``: delayed mocap estimates and the current PPM."""
+        obs = np.empty((self.num_envs, OBS_DIM))
+        obs[:, : PPM.start] = self.mocap.output(self.params.mocap_latency)
+        obs[:, PPM] = self.ppm
+        return obs
+
+    def hanging_pose(self, offset_xy: Array) -> tuple[Array, Array]:
+        """Level poses ``p`` (3, n), ``q`` (4, n) hanging at rest on the taut string (static stretch
+        included), displaced horizontally by ``offset_xy`` (2, n) along the sphere; nominal geometry."""
+        s, mass = self.cfg.string, self.cfg.airframe.mass_kg
+        radius = s.length_m + mass * self.cfg.gravity_m_s2 / s.stiffness_n_per_m
+        n = offset_xy.shape[1]
+        depth = np.sqrt(np.maximum(radius**2 - (offset_xy**2).sum(axis=0), 0.0))
+        anchor = np.asarray(self.cfg.room.anchor_m)
+        p = np.stack(
+            [anchor[0] + offset_xy[0], anchor[1] + offset_xy[1], anchor[2] - depth - s.attach_height_m]
+        )
+        q = np.zeros((4, n))
+        q[3] = 1.0
+        return p, q
