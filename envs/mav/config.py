@@ -236,7 +236,11 @@ class MavConfig(FrozenConfig):
         latency_max = max(self.mocap.latency_s, rnd.mocap_latency_s[1] if rnd.enabled else 0.0)
         if latency_max > self.mocap.max_latency_s:
             raise ValueError("mocap.max_latency_s: shorter than the largest mocap latency")
-        act_latency = max(self.action.latency_s, rnd.action_latency_s[1] if rnd.enabled else 0.0)
-        if act_latency >= 1.0 / self.control_hz:
-            raise ValueError("action.latency_s: must be shorter than one control period")
         return self
+
+    @property
+    def max_action_latency_steps(self) -> int:
+        """Whole control periods the longest possible action latency spans."""
+        rnd = self.randomisation
+        latency = max(self.action.latency_s, rnd.action_latency_s[1] if rnd.enabled else 0.0)
+        return round(latency / self.substep_s) // self.substeps

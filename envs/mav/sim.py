@@ -59,6 +59,9 @@ class MavSim:
         self.wear = np.zeros((num_envs, 4))
         self._f_ss = np.zeros((2, num_envs))
         self._delta_cmd = np.zeros((2, num_envs))
+        depth = cfg.max_action_latency_steps + 1
+        self._history = np.zeros((depth, 4, num_envs))  # actuator targets (f_ss, delta_cmd) of past steps
+        self._cols = np.arange(num_envs)
         self._rng = np.random.default_rng(0)
 
     def reset(self, rows: NDArray[np.bool_], rng: np.random.Generator, init: InitialState) -> None:
@@ -72,6 +75,7 @@ class MavSim:
         self.wear[rows] = 0.0
         f_ss, delta_cmd = self._targets(self.ppm)
         self._f_ss[:, rows], self._delta_cmd[:, rows] = f_ss[:, rows], delta_cmd[:, rows]
+        self._history[:, :2, rows], self._history[:, 2:, rows] = f_ss[:, rows], delta_cmd[:, rows]
         s.f[:, rows], s.delta[:, rows], s.delta_dot[:, rows] = f_ss[:, rows], delta_cmd[:, rows], 0.0
         w0 = (
             init.w if self.mocap.body_frame else np.einsum("ijn,jn->in", quat.rotation_matrix(init.q), init.w)
@@ -85,22 +89,27 @@ class MavSim:
     def step(self, action: Array) -> StepStats:
         """Apply ``action`` (N, 4) to the PPM, then run one control period of substeps and mocap ticks.
 
-        The new PPM reaches the actuators after each env's action latency (zero-order hold before).
+        Each PPM reaches the actuators after the env's action latency (zero-order hold), which may span
+        several control periods.
         """
         cfg, p = self.cfg, self.params
         new_ppm = self.cast.step(self.ppm, action)
         self.wear += np.abs(new_ppm - self.ppm)
         self.ppm = new_ppm
-        f_new, delta_new = self._targets(new_ppm)
-        latency = p.action_latency
-        last_switch = int(latency.max())
+        self._history = np.roll(self._history, 1, axis=0)
+        self._history[0, :2], self._history[0, 2:] = self._targets(new_ppm)
+        # each env switches once per period, at latency mod period, to the targets latency // period old
+        switch_at = p.action_latency % cfg.substeps
+        due = self._history[p.action_latency // cfg.substeps, :, self._cols].T
+        f_new, delta_new = due[:2], due[2:]
+        last_switch = int(switch_at.max())
         every, n = cfg.mocap_every, self.num_envs
         noise = self._rng.standard_normal((cfg.substeps // every, 6, n))
         t_sum, t_max, taut, lift = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         phys = self.physics
         for k in range(cfg.substeps):
             if k <= last_switch:
-                switch = latency == k
+                switch = switch_at == k
                 np.copyto(self._f_ss, f_new, where=switch)
                 np.copyto(self._delta_cmd, delta_new, where=switch)
             phys.substep(self._f_ss, self._delta_cmd)
