@@ -47,8 +47,8 @@ class Table:
 
     def __init__(self, obs_dim: int, act_dim: int, cfg: ReplayConfig, shard: int = 0) -> None:
         self.obs_dim, self.act_dim, self.cfg, self.shard = obs_dim, act_dim, cfg, shard
-        self.rings = {s: Ring(cfg.capacity_of(s), obs_dim, act_dim) for s in SOURCES}
-        self.trees = {s: SumTree(cfg.capacity_of(s)) for s in SOURCES} if cfg.prioritized else {}
+        self.rings: dict[str, Ring] = {}  # created on first insert, so unused sources cost no memory
+        self.trees: dict[str, SumTree] = {}
         self.max_priority = 1.0
         self.actor_ids: list[str] = []
         self.stats = TableStats()
@@ -60,7 +60,14 @@ class Table:
 
     def sizes(self) -> dict[str, int]:
         """Rows held per source."""
-        return {s: r.size for s, r in self.rings.items()}
+        return {s: (self.rings[s].size if s in self.rings else 0) for s in SOURCES}
+
+    def _ring(self, source: str) -> Ring:
+        if source not in self.rings:
+            self.rings[source] = Ring(self.cfg.capacity_of(source), self.obs_dim, self.act_dim)
+            if self.cfg.prioritized:
+                self.trees[source] = SumTree(self.cfg.capacity_of(source))
+        return self.rings[source]
 
     def insert(self, batch: TransitionBatch) -> int:
         """Validate and append ``batch``; returns rows stored. Raises ``ValueError`` on bad data."""
@@ -69,14 +76,26 @@ class Table:
             self.actor_ids.append(batch.actor_id)
         rows = batch.arrays()
         rows["actor_index"] = np.full(len(batch), self.actor_ids.index(batch.actor_id), np.int16)
-        idx = self.rings[batch.source].insert(rows)
-        if self.trees:
-            self.trees[batch.source].set(
-                idx % self.rings[batch.source].capacity, np.full(len(idx), self.max_priority)
-            )
+        ring = self._ring(batch.source)
+        idx = ring.insert(rows)
+        if self.cfg.prioritized:
+            self.trees[batch.source].set(idx % ring.capacity, np.full(len(idx), self.max_priority))
         self.stats.inserted[batch.source] += len(batch)
         self.stats.actor_versions[batch.actor_id] = int(batch.policy_version.max())
         return len(batch)
+
+    def inserts_ahead(self) -> bool:
+        """True while inserts run ahead of the samples-per-insert ratio (sim inserters should wait).
+
+        Nothing is ever dropped: this is back-pressure for the inserter, as Reverb's
+        ``SampleToInsertRatio`` blocks inserts. Before ``min_size`` inserts are never held back.
+        """
+        spi = self.cfg.samples_per_insert
+        if spi is None or self.size < self.cfg.min_size:
+            return False
+        inserted = sum(self.stats.inserted.values()) - self.cfg.min_size
+        sampled = sum(self.stats.sampled.values())
+        return spi * inserted - sampled > self.cfg.samples_per_insert_buffer
 
     def can_sample(self, batch_size: int) -> bool:
         """The rate limiter: enough data (``min_size``) and under the samples-per-insert cap."""
@@ -118,7 +137,7 @@ class Table:
 
     def _sample_source(self, source: str, k: int, rng: np.random.Generator) -> dict[str, NDArray[np.generic]]:
         ring, s = self.rings[source], SOURCES.index(source)
-        if self.trees:
+        if self.cfg.prioritized:
             tree = self.trees[source]
             mass = (np.arange(k) + rng.random(k)) * (tree.total / k)  # stratified, as Schaul et al.
             slots = np.minimum(tree.find(np.minimum(mass, tree.total * (1 - 1e-12))), ring.capacity - 1)
@@ -139,12 +158,14 @@ class Table:
 
     def update_priorities(self, keys: NDArray[np.int64], td_abs: NDArray[np.floating]) -> int:
         """Set ``p = (|td| + eps) ** alpha`` for rows still held; returns how many were updated."""
-        if not self.trees:
+        if not self.cfg.prioritized:
             return 0
         idx, src, _ = decode_keys(keys)
         prio = (np.abs(np.asarray(td_abs, np.float64)) + self.cfg.priority_eps) ** self.cfg.priority_alpha
         updated = 0
         for s, source in enumerate(SOURCES):
+            if source not in self.rings:
+                continue
             ring = self.rings[source]
             mask = (src == s) & ring.live(idx)
             if mask.any():

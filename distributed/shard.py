@@ -50,13 +50,21 @@ class ReplayShard:
         except KeyError:
             raise ValueError(f"unknown task {task!r}; this replay holds {sorted(self.tables)}") from None
 
-    def insert(self, task: str, batch: TransitionBatch) -> int:
-        """Store ``batch`` in ``task``'s table (validated first), then append it to the on-disk log."""
-        n = self._table(task).insert(batch)
+    def insert(self, task: str, batch: TransitionBatch) -> bool:
+        """Store ``batch`` in ``task``'s table (validated first), append it to the on-disk log.
+
+        Returns the table's back-pressure flag (:meth:`Table.inserts_ahead`); the batch is stored either way.
+        """
+        table = self._table(task)
+        table.insert(batch)
         if self.log is not None:
             self.log.append(task, batch)
             self.log.prune({(t, s): self.cfg.capacity_of(s) for t in self.tables for s in SOURCES})
-        return n
+        return table.inserts_ahead()
+
+    def inserts_ahead(self, task: str) -> bool:
+        """Whether inserters of ``task`` should still wait for the learner."""
+        return self._table(task).inserts_ahead()
 
     def sample(self, task: str, batch_size: int) -> SampleBatch | None:
         """A batch from ``task``'s table, or ``None`` while the rate limiter holds sampling back."""
@@ -66,9 +74,9 @@ class ReplayShard:
         """Forward priority updates to ``task``'s table."""
         return self._table(task).update_priorities(keys, td_abs)
 
-    def sizes(self) -> dict[str, int]:
-        """Rows held per task."""
-        return {task: t.size for task, t in self.tables.items()}
+    def counts(self) -> dict[str, tuple[int, int]]:
+        """``(rows held, rows ever inserted)`` per task: one cheap call for the learner's bookkeeping."""
+        return {task: (t.size, sum(t.stats.inserted.values())) for task, t in self.tables.items()}
 
     def stats(self) -> dict[str, Any]:
         """Sizes, insert/sample counts per source and the newest policy version seen per actor."""

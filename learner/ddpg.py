@@ -98,11 +98,11 @@ class DDPGLearner:
                 :, 0
             ].mean()  # deterministic policy gradient
             self._step(self.actor_opt, actor_loss_t, self.actor, "actor")
-            actor_loss = float(actor_loss_t)
+            actor_loss = float(actor_loss_t.detach())
             soft_update_(self.actor_target, self.actor, cfg.tau)
             soft_update_(self.critics_target, self.critics, cfg.tau)
         td_abs = (qs[0] - y).abs().detach().cpu().numpy().astype(np.float32)
-        return UpdateResult(float(critic_loss), actor_loss, float(qs[0].mean()), td_abs)
+        return UpdateResult(float(critic_loss.detach()), actor_loss, float(qs[0].mean()), td_abs)
 
     def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         if not torch.isfinite(loss):
@@ -113,13 +113,21 @@ class DDPGLearner:
             nn.utils.clip_grad_norm_(module.parameters(), self.cfg.grad_clip_norm)
         opt.step()
 
-    def publish(self) -> PolicyWeights:
-        """Bump the version and return the actor's weights; raises if any weight is not finite."""
+    def policy_weights(self) -> PolicyWeights:
+        """The actor's current weights at the current version; raises if any weight is not finite."""
         params = {k: v.detach().cpu().numpy().copy() for k, v in self.actor.state_dict().items()}
-        weights = PolicyWeights(self.version + 1, params)
+        weights = PolicyWeights(self.version, params)
         weights.check_finite()
-        self.version += 1
         return weights
+
+    def publish(self) -> PolicyWeights:
+        """Bump the version and return the actor's weights; non-finite weights raise and bump nothing."""
+        self.version += 1
+        try:
+            return self.policy_weights()
+        except FloatingPointError:
+            self.version -= 1
+            raise
 
     def state_dict(self) -> dict[str, object]:
         """Everything needed to resume: networks, targets, optimisers, counters (tensors and ints only)."""

@@ -1,0 +1,122 @@
+"""``tether``: train, evaluate and benchmark from one command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+import time
+from pathlib import Path
+
+from deploy.config_loader import ConfigError, load_config, override_config
+from learner.checkpoint import CheckpointError
+
+
+def _train(args: argparse.Namespace) -> int:
+    from distributed.checkpoints import load_run_checkpoint
+    from distributed.config import ExperimentConfig
+    from distributed.run import Trainer
+
+    overrides = list(args.set or [])
+    if args.max_env_steps is not None:
+        overrides.append(f"run.max_env_steps={args.max_env_steps}")
+    if args.max_seconds is not None:
+        overrides.append(f"run.max_seconds={args.max_seconds}")
+    if args.address is not None:
+        overrides.append(f"cluster.address={args.address}")
+    if args.resume is not None:
+        run_dir = Path(args.resume)
+        if args.config is None:
+            _, meta = load_run_checkpoint(run_dir / "checkpoint")
+            base = ExperimentConfig.model_validate(meta["config"])
+            cfg = override_config(base, overrides)
+        else:
+            cfg = load_config(args.config, overrides)
+    else:
+        cfg = load_config(args.config, overrides)
+        stem = Path(args.config).stem if args.config else "default"
+        run_dir = Path(args.run_dir or f"runs/{stem}-{time.strftime('%Y%m%d-%H%M%S')}")
+    trainer = Trainer(cfg, run_dir, resume=args.resume is not None)
+    signal.signal(signal.SIGTERM, lambda *_: trainer.stop())
+    summary = trainer.run()
+    print(f"run finished: {summary['env_steps']} env steps, {summary['updates']} updates")
+    print(f"checkpoint: {run_dir / 'checkpoint'}   metrics: {run_dir / 'metrics.jsonl'}")
+    return 0
+
+
+def _eval(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from deploy.evaluate_checkpoint import evaluate_checkpoint
+
+    returns, env_id = evaluate_checkpoint(
+        Path(args.checkpoint), episodes=args.episodes, seed=args.seed, task=args.task
+    )
+    out = {
+        "env_id": env_id,
+        "episodes": len(returns),
+        "mean_return": float(np.mean(returns)),
+        "std_return": float(np.std(returns)),
+    }
+    if args.json:
+        print(json.dumps(out))
+    else:
+        m, sd = out["mean_return"], out["std_return"]
+        print(f"{env_id}: mean return {m:.2f} +- {sd:.2f} ({len(returns)} episodes)")
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from deploy.bench_core import run_core_bench
+
+    run_core_bench(as_json=args.json, quick=args.quick)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``tether`` argument parser."""
+    p = argparse.ArgumentParser(prog="tether", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    t = sub.add_parser("train", help="train on a local embedded Ray or an existing cluster")
+    t.add_argument("--config", help="YAML file, or a name in deploy/configs/ (laptop, pendulum, ...)")
+    t.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="override any field, e.g. env.id=Pendulum-v1"
+    )
+    t.add_argument("--run-dir", help="where checkpoints, metrics and replay go (default runs/NAME-TIME)")
+    t.add_argument("--max-env-steps", type=int)
+    t.add_argument("--max-seconds", type=float)
+    t.add_argument(
+        "--resume", metavar="RUN_DIR", help="continue a run: its checkpoint, version lineage and replay"
+    )
+    t.add_argument("--address", help="join a cluster: auto or HOST:PORT (default: start a local Ray)")
+    t.set_defaults(func=_train)
+    e = sub.add_parser("eval", help="run the deterministic policy of a checkpoint")
+    e.add_argument("--checkpoint", required=True)
+    e.add_argument("--episodes", type=int, default=10)
+    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("--task", help="which task of a multi-task checkpoint (default: the first)")
+    e.add_argument("--json", action="store_true")
+    e.set_defaults(func=_eval)
+    b = sub.add_parser("bench", help="benchmarks that print their figures")
+    b.add_argument("what", choices=["core"])
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
+    b.set_defaults(func=_bench)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``tether`` console script."""
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ConfigError, CheckpointError, FileNotFoundError) as e:
+        print(f"tether: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,109 @@
+"""The typed configuration of a run. Unknown keys and wrong types are rejected with the field named."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from actors.noise import NoiseConfig
+from distributed.replay_config import ReplayConfig
+from learner.config import AgentConfig
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class EnvConfig(_Strict):
+    """Which Gymnasium env (any Box env id) and the keyword arguments passed to it."""
+
+    id: str = "Pendulum-v1"
+    kwargs: dict[str, Any] = Field(default_factory=dict)
+
+
+class ActorConfig(_Strict):
+    """The sim actors of one task."""
+
+    num_actors: int = Field(2, ge=0)
+    envs_per_actor: int = Field(8, ge=1, description="copies stepped together in one batched env")
+    chunk_size: int = Field(64, ge=1, description="transitions per insert call")
+    warmup_steps: int = Field(
+        1000, ge=0, description="uniform-random actions for this many env steps per actor"
+    )
+    noise: NoiseConfig = NoiseConfig()
+    max_inflight_inserts: int = Field(4, ge=1)
+    cpus_per_actor: float = Field(0.5, ge=0)
+
+
+class TaskConfig(_Strict):
+    """One task of a run: its env, its agent, its actors. Each task has its own table, agent and weights."""
+
+    name: str | None = None
+    env: EnvConfig = EnvConfig()
+    agent: AgentConfig = AgentConfig()
+    actors: ActorConfig = ActorConfig()
+
+    @property
+    def task_name(self) -> str:
+        """``name`` or, by default, the env id without its namespace."""
+        return self.name or self.env.id.split("/")[-1]
+
+
+class LearnerLoopConfig(_Strict):
+    """How the central learner runs."""
+
+    publish_every: int = Field(50, ge=1, description="publish weights every this many updates")
+    updates_per_env_step: float | None = Field(
+        1.0,
+        gt=0,
+        description="hold the learner to this many updates per env step (None = as fast as possible)",
+    )
+    torch_threads: int = Field(1, ge=1)
+
+
+class RunConfig(_Strict):
+    """Limits, intervals and outputs of a run."""
+
+    seed: int = 0
+    max_env_steps: int | None = Field(50_000, ge=1)
+    max_seconds: float | None = Field(None, gt=0)
+    checkpoint_every_s: float = Field(60.0, gt=0)
+    eval_every_s: float = Field(30.0, gt=0)
+    eval_episodes: int = Field(5, ge=1)
+    status_every_s: float = Field(2.0, gt=0)
+    progress_bar: bool = True
+    call_timeout_s: float = Field(30.0, gt=0, description="deadline of every remote call")
+
+
+class ClusterConfig(_Strict):
+    """Where the run executes: a local embedded Ray (no address) or an existing cluster."""
+
+    address: str | None = None
+    num_cpus: int | None = Field(None, ge=1)
+    object_store_mb: int = Field(256, ge=64)
+    namespace: str = "tether"
+
+
+class ExperimentConfig(_Strict):
+    """A whole run. The top-level ``env``/``agent``/``actors`` are the first task; ``tasks`` adds more."""
+
+    env: EnvConfig = EnvConfig()
+    agent: AgentConfig = AgentConfig()
+    actors: ActorConfig = ActorConfig()
+    tasks: list[TaskConfig] = Field(default_factory=list)
+    replay: ReplayConfig = ReplayConfig()
+    learner: LearnerLoopConfig = LearnerLoopConfig()
+    run: RunConfig = RunConfig()
+    cluster: ClusterConfig = ClusterConfig()
+
+    @model_validator(mode="after")
+    def _unique_names(self) -> ExperimentConfig:
+        names = [t.task_name for t in self.all_tasks()]
+        if len(set(names)) != len(names):
+            raise ValueError(f"tasks: task names must be unique, got {names}")
+        return self
+
+    def all_tasks(self) -> list[TaskConfig]:
+        """Every task of the run, the top-level one first."""
+        return [TaskConfig(env=self.env, agent=self.agent, actors=self.actors), *self.tasks]

@@ -1,0 +1,304 @@
+"""Wire a run: replay shards, weight store, sim actors, the central learner loop, checkpoints, evaluation.
+
+The learner runs in the driver process (``tether train``), one :class:`DDPGLearner` per task::
+
+    sample from every shard -> update -> (every M updates) ray.put weights -> actors pull the newest
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import ray
+import torch
+
+from distributed.checkpoints import load_run_checkpoint, save_run_checkpoint
+from distributed.cluster import start_ray
+from distributed.config import ExperimentConfig, TaskConfig
+from distributed.evaluation import evaluate_remote
+from distributed.replay_client import ReplayClient
+from distributed.shard import ReplayShard
+from distributed.sim_actor import RemoteSimActor
+from distributed.status import Progress, merge_replay_stats
+from distributed.weights import WeightStore, publish
+from envs.factory import make_vector_env
+from learner.ddpg import DDPGLearner
+
+log = logging.getLogger(__name__)
+RemoteShard = ray.remote(ReplayShard)
+RemoteWeightStore = ray.remote(WeightStore)
+
+
+@dataclass
+class _Task:
+    cfg: TaskConfig
+    name: str
+    learner: DDPGLearner
+    obs_dim: int
+    act_dim: int
+    actors: list[Any] = field(default_factory=list)
+    runs: dict[int, Any] = field(default_factory=dict)
+    pending: list[Any] | None = None
+    eval_ref: Any = None
+    eval_return: float | None = None
+    best_return: float = -math.inf
+    restarts: int = 0
+
+
+def _dims(task: TaskConfig) -> tuple[int, int]:
+    env = make_vector_env(task.env.id, 1, **task.env.kwargs)
+    dims = env.single_observation_space.shape[0], env.single_action_space.shape[0]
+    env.close()
+    return dims
+
+
+class Trainer:
+    """One training run in ``run_dir``; ``resume=True`` continues its checkpoint and replay on disk."""
+
+    def __init__(self, cfg: ExperimentConfig, run_dir: Path, *, resume: bool = False) -> None:
+        self.cfg, self.run_dir = cfg, Path(run_dir)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "config.json").write_text(cfg.model_dump_json(indent=1))
+        torch.set_num_threads(cfg.learner.torch_threads)
+        self.tasks: dict[str, _Task] = {}
+        for i, tc in enumerate(cfg.all_tasks()):
+            od, ad = _dims(tc)
+            self.tasks[tc.task_name] = _Task(
+                tc, tc.task_name, DDPGLearner(od, ad, tc.agent, cfg.run.seed + i), od, ad
+            )
+        self.updates = 0
+        self.elapsed_before = 0.0
+        if resume:
+            self._restore()
+        self.stop_event = threading.Event()
+
+    def _restore(self) -> None:
+        states, meta = load_run_checkpoint(self.run_dir / "checkpoint")
+        for name, task in self.tasks.items():
+            if name not in states:
+                raise ValueError(f"--resume: checkpoint has no learner for task {name!r}")
+            task.learner.load_state_dict(states[name])
+            task.best_return = meta["tasks"][name].get("best_return", -math.inf)
+        self.updates = int(meta.get("updates", 0))
+        self.elapsed_before = float(meta.get("elapsed_s", 0.0))
+        log.info(
+            "resumed %s at versions %s", self.run_dir, {n: t.learner.version for n, t in self.tasks.items()}
+        )
+
+    # --- wiring -------------------------------------------------------------------------------------
+
+    def _start(self) -> None:
+        start_ray(self.cfg.cluster)
+        rc = self.cfg.replay
+        specs = {n: (t.obs_dim, t.act_dim) for n, t in self.tasks.items()}
+        self.shards = [
+            RemoteShard.options(num_cpus=0, max_restarts=-1, max_task_retries=0, name=None).remote(
+                specs,
+                rc,
+                shard=k,
+                persist_dir=str(self.run_dir / "replay" / f"shard-{k}"),
+                seed=self.cfg.run.seed,
+            )
+            for k in range(rc.shards)
+        ]
+        self.store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1).remote()
+        self.replay = ReplayClient(self.shards, self.cfg.run.call_timeout_s, seed=self.cfg.run.seed)
+        for task in self.tasks.values():
+            self._publish(task)
+            for i in range(task.cfg.actors.num_actors):
+                task.actors.append(self._make_actor(task, i))
+                task.runs[i] = task.actors[i].run.remote()
+
+    def _make_actor(self, task: _Task, i: int) -> Any:
+        seed = self.cfg.run.seed * 10_007 + 97 * i + 7919 * task.restarts + int(self.elapsed_before)
+        return RemoteSimActor.options(
+            num_cpus=task.cfg.actors.cpus_per_actor, max_restarts=-1, max_task_retries=0, max_concurrency=4
+        ).remote(task.cfg, f"{task.name}-sim-{i}", self.shards[i % len(self.shards)], self.store, seed)
+
+    def _publish(self, task: _Task) -> None:
+        publish(self.store, task.name, task.learner.publish(), self.cfg.run.call_timeout_s)
+
+    def _supervise(self, task: _Task) -> None:
+        """Restart actors whose loop ended with an error (env exception, killed process)."""
+        if not task.runs:
+            return
+        refs = list(task.runs.values())
+        done, _ = ray.wait(refs, num_returns=len(refs), timeout=0)
+        for ref in done:
+            i = next(k for k, r in task.runs.items() if r == ref)
+            try:
+                ray.get(ref, timeout=self.cfg.run.call_timeout_s)
+                continue  # a clean return only happens at shutdown
+            except ray.exceptions.ActorDiedError as e:
+                log.warning("actor %s-sim-%d died (%s); starting a new one", task.name, i, type(e).__name__)
+                task.actors[i] = self._make_actor(task, i)
+            except (ray.exceptions.RayError, ray.exceptions.GetTimeoutError) as e:
+                log.warning(
+                    "actor %s-sim-%d failed (%s); restarting its loop", task.name, i, type(e).__name__
+                )
+            task.restarts += 1
+            task.runs[i] = task.actors[i].run.remote()
+
+    # --- learner loop -------------------------------------------------------------------------------
+
+    def _learn(self, task: _Task, env_steps: int) -> bool:
+        """One update for ``task`` if replay allows it; returns whether an update happened."""
+        if task.pending is None:
+            task.pending = self.replay.request(task.name, task.cfg.agent.batch_size)
+        batch = self.replay.collect(task.pending)
+        task.pending = self.replay.request(task.name, task.cfg.agent.batch_size)  # prefetch the next one
+        if batch is None:
+            return False
+        result = task.learner.update(batch)
+        if self.cfg.replay.prioritized:
+            self.replay.update_priorities(task.name, batch.keys, result.td_abs)
+        if task.learner.updates % self.cfg.learner.publish_every == 0:
+            self._publish(task)
+        self.last_losses[task.name] = {"critic_loss": result.critic_loss, "mean_q": result.mean_q}
+        if result.actor_loss is not None:
+            self.last_losses[task.name]["actor_loss"] = result.actor_loss
+        return True
+
+    def _evaluate(self, task: _Task, now: float) -> None:
+        if task.eval_ref is not None:
+            ready, _ = ray.wait([task.eval_ref], timeout=0)
+            if not ready:
+                return
+            try:
+                returns = ray.get(task.eval_ref, timeout=self.cfg.run.call_timeout_s)
+            except ray.exceptions.RayError as e:
+                log.warning("evaluation of %s failed: %s", task.name, e)
+                returns = None
+            task.eval_ref = None
+            if returns is not None:
+                task.eval_return = float(np.mean(returns))
+                if task.eval_return > task.best_return:
+                    task.best_return = task.eval_return
+                    self._checkpoint(self.run_dir / "best", now)
+        elif now - self.last_eval.get(task.name, -math.inf) >= self.cfg.run.eval_every_s:
+            self.last_eval[task.name] = now
+            weights = ray.put(task.learner.policy_weights())
+            task.eval_ref = evaluate_remote.remote(
+                task.cfg, weights, self.cfg.run.eval_episodes, self.cfg.run.seed + 12345
+            )
+
+    def _checkpoint(self, directory: Path, now: float) -> None:
+        meta = {
+            "config": self.cfg.model_dump(mode="json"),
+            "updates": self.updates,
+            "env_steps": int(sum(self.replay.inserted.values())),
+            "elapsed_s": self.elapsed_before + now - self.t0,
+            "tasks": {
+                n: {
+                    "env_id": t.cfg.env.id,
+                    "obs_dim": t.obs_dim,
+                    "act_dim": t.act_dim,
+                    "version": t.learner.version,
+                    "best_return": t.best_return if math.isfinite(t.best_return) else None,
+                    "eval_return": t.eval_return,
+                }
+                for n, t in self.tasks.items()
+            },
+        }
+        save_run_checkpoint(directory, {n: t.learner.state_dict() for n, t in self.tasks.items()}, meta)
+        for shard in self.shards:
+            shard.sync.remote()
+
+    def _snapshot(self, env_steps: int, now: float, steps_rate: float, upd_rate: float) -> dict[str, Any]:
+        try:
+            replay = merge_replay_stats(self.replay.stats())
+        except (ray.exceptions.RayError, ray.exceptions.GetTimeoutError):
+            replay = {}
+        tasks = {}
+        for n, t in self.tasks.items():
+            st = replay.get(n, {"size": {}, "actor_versions": {}, "sampled": {}})
+            tasks[n] = {
+                "replay_size": st["size"],
+                "sampled": st["sampled"],
+                "version": t.learner.version,
+                "updates": t.learner.updates,
+                "policy_lag": {a: t.learner.version - v for a, v in st["actor_versions"].items()},
+                "eval_return": t.eval_return,
+                "best_return": t.best_return if math.isfinite(t.best_return) else None,
+                "actor_restarts": t.restarts,
+                **self.last_losses.get(n, {}),
+            }
+        return {
+            "env_steps": env_steps,
+            "updates": self.updates,
+            "env_steps_per_s": steps_rate,
+            "updates_per_s": upd_rate,
+            "tasks": tasks,
+        }
+
+    def run(self) -> dict[str, Any]:
+        """Train until a limit, :meth:`stop` or Ctrl-C; always leaves ``RUN_DIR/checkpoint``."""
+        rc = self.cfg.run
+        self._start()
+        self.t0 = time.monotonic()
+        self.last_eval: dict[str, float] = {}
+        self.last_losses: dict[str, dict[str, float]] = {}
+        progress = Progress(self.run_dir, rc.max_env_steps, rc.progress_bar)
+        last_status = last_ckpt = last_refresh = self.t0
+        status_steps, status_updates = 0, self.updates
+        env_steps, snapshot = 0, {}
+        try:
+            while not self.stop_event.is_set():
+                now = time.monotonic()
+                if now - last_refresh >= 0.2:
+                    self.replay.refresh()
+                    env_steps = int(sum(self.replay.inserted.values()))
+                    last_refresh = now
+                if rc.max_env_steps is not None and env_steps >= rc.max_env_steps:
+                    log.info("reached max_env_steps=%d", rc.max_env_steps)
+                    break
+                if rc.max_seconds is not None and now - self.t0 >= rc.max_seconds:
+                    log.info("reached max_seconds=%.0f", rc.max_seconds)
+                    break
+                learned = False
+                for task in self.tasks.values():
+                    self._supervise(task)
+                    if self._learn(task, env_steps):
+                        learned = True
+                        self.updates += 1
+                    self._evaluate(task, now)
+                if now - last_status >= rc.status_every_s:
+                    dt = now - last_status
+                    rates = ((env_steps - status_steps) / dt, (self.updates - status_updates) / dt)
+                    snapshot = self._snapshot(env_steps, now, *rates)
+                    progress.update(env_steps, snapshot)
+                    last_status, status_steps, status_updates = now, env_steps, self.updates
+                if now - last_ckpt >= rc.checkpoint_every_s:
+                    self._checkpoint(self.run_dir / "checkpoint", now)
+                    last_ckpt = now
+                if not learned:
+                    time.sleep(0.005)  # back off while replay fills up or the update ratio holds us
+        except KeyboardInterrupt:
+            log.warning("interrupted: writing the final checkpoint")
+        finally:
+            log.info("stopping (stop requested: %s)", self.stop_event.is_set())
+            self._shutdown(progress)
+        return {**snapshot, "env_steps": env_steps, "updates": self.updates, "run_dir": str(self.run_dir)}
+
+    def _shutdown(self, progress: Progress) -> None:
+        now = time.monotonic()
+        for task in self.tasks.values():
+            for a in task.actors:
+                a.stop.remote()
+        refs = [r for t in self.tasks.values() for r in t.runs.values()]
+        ray.wait(refs, num_returns=len(refs), timeout=self.cfg.run.call_timeout_s)
+        self.replay.refresh()
+        self._checkpoint(self.run_dir / "checkpoint", now)
+        ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
+        progress.close()
+
+    def stop(self) -> None:
+        """Ask :meth:`run` to finish (thread-safe)."""
+        self.stop_event.set()
