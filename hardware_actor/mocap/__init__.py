@@ -1,0 +1,1 @@
+"""Motion capture in: the msgpack datagram format, its validation, and the UDP receiver."""

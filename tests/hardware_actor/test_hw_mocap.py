@@ -1,0 +1,131 @@
+"""Mocap in: datagram validation, the UDP source under fuzzing, and the real ROS 1 path."""
+
+from __future__ import annotations
+
+import math
+import random
+import socket
+import time
+from pathlib import Path
+
+import msgpack
+import pytest
+
+from hardware_actor.mocap.udp_source import UdpMocapSource
+from hardware_actor.mocap.wire import MocapFrame, MocapFrameError, decode, encode
+from hardware_actor.ros_bridge.common import load_config
+from hardware_actor.ros_bridge.launch import RosCore, free_port
+
+
+def frame(seq: int, stamp: float | None = None) -> MocapFrame:
+    """A frame whose values encode its seq, so order and content can both be checked."""
+    return MocapFrame(
+        seq, 100.0 + 0.01 * seq if stamp is None else stamp, tuple(seq + i / 100 for i in range(19))
+    )
+
+
+def test_roundtrip() -> None:
+    assert decode(encode(frame(3))) == frame(3)
+
+
+@pytest.mark.parametrize(
+    ("payload", "reason"),
+    [
+        (b"\xc1", "undecodable"),
+        (msgpack.packb([1, 2, 3]), "schema"),
+        (msgpack.packb({"v": 2, "seq": 0, "t": 1.0, "x": [0.0] * 19}), "version"),
+        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 18}), "schema"),
+        (msgpack.packb({"v": 1, "seq": -1, "t": 1.0, "x": [0.0] * 19}), "schema"),
+        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 18 + ["a"]}), "schema"),
+        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 18 + [math.nan]}), "non_finite"),
+        (msgpack.packb({"v": 1, "seq": 0, "t": math.inf, "x": [0.0] * 19}), "non_finite"),
+        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 19, "extra": 1}), "schema"),
+        (b"\x00" * 600, "too_large"),
+    ],
+)
+def test_malformed_datagrams_name_the_reason(payload: bytes, reason: str) -> None:
+    with pytest.raises(MocapFrameError) as err:
+        decode(payload)
+    assert err.value.reason == reason
+
+
+def _send_until(source: UdpMocapSource, datagrams: list[bytes], want: int, timeout: float = 10.0) -> None:
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    for d in datagrams:
+        sock.sendto(d, source.address)
+    deadline = time.monotonic() + timeout
+    while source.accepted + sum(source.dropped.values()) < want and time.monotonic() < deadline:
+        time.sleep(0.005)
+    sock.close()
+
+
+def _invalid_datagrams(rng: random.Random, n: int) -> list[bytes]:
+    """Datagrams that are each invalid for a known reason: truncated, trailing junk, never-valid first
+    byte, NaN in a random slot, a wrong value count, or oversize."""
+    good = encode(frame(0))
+    out = []
+    for i in range(n):
+        kind = i % 6
+        if kind == 0:
+            out.append(good[: rng.randrange(len(good))])
+        elif kind == 1:
+            out.append(good + bytes([rng.randrange(256)]))
+        elif kind == 2:
+            out.append(b"\xc1" + rng.randbytes(rng.randrange(40)))
+        elif kind == 3:
+            x = [0.0] * 19
+            x[rng.randrange(19)] = rng.choice([math.nan, math.inf, -math.inf])
+            out.append(msgpack.packb({"v": 1, "seq": i, "t": float(i), "x": x}))
+        elif kind == 4:
+            out.append(msgpack.packb({"v": 1, "seq": i, "t": float(i), "x": [0.0] * rng.choice([0, 18, 20])}))
+        else:
+            out.append(rng.randbytes(rng.randrange(513, 1400)))
+    return out
+
+
+def test_udp_source_rejects_100k_fuzzed_datagrams_and_keeps_going() -> None:
+    fuzz = _invalid_datagrams(random.Random(2), 100_000)
+    with UdpMocapSource() as source:
+        # Localhost UDP drops what overflows the socket buffer: send in bursts the reader keeps up with.
+        for start in range(0, len(fuzz), 100):
+            _send_until(source, fuzz[start : start + 100], want=start + 100)
+        assert source.accepted == 0 and sum(source.dropped.values()) == 100_000
+        assert set(source.dropped) == {"undecodable", "too_large", "non_finite", "schema"}
+        _send_until(source, [encode(frame(5, 200.0)), encode(frame(6, 199.0))], want=100_002)
+        assert source.latest().frame.seq == 5 and source.dropped["not_monotonic"] == 1
+
+
+ROS_TOPICS = ("pose_topic", "twist_topic", "accel_topic")
+
+
+@pytest.mark.ros
+def test_real_roscore_bridge_merges_three_topics_into_ordered_udp_frames(tmp_path: Path) -> None:
+    listen, config = free_port(), tmp_path / "bridge.yaml"
+    with UdpMocapSource() as source, RosCore(tmp_path / "ros") as ros:
+        cfg = load_config(None, udp_port=source.address[1], listen_port=listen)
+        config.write_text("\n".join(f"{k}: {v}" for k, v in cfg.items()))
+        topics = [cfg[k] for k in ROS_TOPICS]
+        ros.node("hardware_actor.ros_bridge.publisher", "--config", str(config))
+        ros.node("hardware_actor.ros_bridge.node", "--config", str(config))
+        ros.wait_for_topics(publishers=topics, subscribers=topics)
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        seq = 0
+        while source.wait_for(0, timeout=0.05) is None:  # subscriber connections come up asynchronously
+            assert seq < 400, "no merged frame within 20 s of the topics being registered"
+            sock.sendto(encode(frame(seq)), ("127.0.0.1", listen))
+            seq += 1
+        first = source.latest().frame
+        sent = list(range(seq, seq + 50))
+        got = []
+        for s in sent:
+            sock.sendto(encode(frame(s)), ("127.0.0.1", listen))
+            r = source.wait_for(first.seq + len(got) + 1, timeout=5.0)
+            assert r is not None, f"frame {s} did not come back through ROS"
+            got.append(r.frame)
+        assert [round(f.values[0]) for f in got] == sent  # in order, none lost at this pace
+        for f in got:
+            expected = frame(round(f.values[0]))
+            assert f.stamp == pytest.approx(expected.stamp, abs=1e-6)
+            assert f.values == pytest.approx(expected.values)
+        assert [f.seq for f in got] == list(range(first.seq + 1, first.seq + 51))
+        assert not source.dropped
