@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from pydantic import Field, PositiveFloat
 
 from envs.mav.config import FrozenConfig, MavConfig, NonNeg, Vec3
-from envs.mav.layout import POS, PPM, QUAT, VEL
+from envs.mav.layout import OMEGA, POS, PPM, QUAT, VEL
 
 Array = NDArray[np.float64]
 Terms = dict[str, Array]
@@ -26,7 +26,8 @@ class GoalConfig(FrozenConfig):
 
     climb_weight: float = 1.0  # reward per m/s of upward velocity
     wear_weight: NonNeg = 0.05  # penalty per zeta of |dPPM|, averaged over the 4 channels
-    crash_penalty: NonNeg = 10.0  # on a safety termination (floor, ceiling, walls)
+    crash_penalty: NonNeg = 10.0  # on a safety termination (floor, ceiling, walls, tumbling)
+    max_rate_rad_s: PositiveFloat = 40.0  # observed angular speed above this is an unsafe state
 
 
 class StringClimbGoal(GoalConfig):
@@ -71,14 +72,16 @@ class WaypointGoal(FreeFlightGoal):
     climb_weight: float = 0.0
 
 
-def unsafe(obs: Array, cfg: MavConfig) -> NDArray[np.bool_]:
-    """Floor contact, near the ceiling, at a wall, or a non-finite observation."""
+def unsafe(obs: Array, cfg: MavConfig, max_rate: float = np.inf) -> NDArray[np.bool_]:
+    """Floor contact, near the ceiling, at a wall, tumbling faster than ``max_rate`` (rad/s), or a
+    non-finite observation."""
     room, p = cfg.room, obs[:, POS]
     lo = np.asarray(room.box_min_m) + room.wall_margin_m
     hi = np.asarray(room.box_max_m) - room.wall_margin_m
     out = (p[:, :2] < lo[:2]).any(axis=1) | (p[:, :2] > hi[:2]).any(axis=1)
     out |= p[:, 2] - cfg.airframe.h_below_m < room.box_min_m[2]
     out |= p[:, 2] > room.box_max_m[2] - room.ceiling_margin_m
+    out |= (obs[:, OMEGA] ** 2).sum(axis=1) > max_rate**2
     return out | ~np.isfinite(obs).all(axis=1)
 
 
@@ -107,7 +110,7 @@ def gate_height(cfg: MavConfig, goal: CylinderClimbGoal) -> float:
 
 def _common(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: GoalConfig) -> tuple[Terms, Array]:
     wear = np.abs(obs[:, PPM] - prev_ppm).mean(axis=1) / cfg.action.zeta_us
-    crash = unsafe(obs, cfg)
+    crash = unsafe(obs, cfg, goal.max_rate_rad_s)
     return {"r_wear": -goal.wear_weight * wear, "r_crash": -goal.crash_penalty * crash}, crash
 
 

@@ -125,16 +125,22 @@ class MavPhysics:
         acc[2] += (
             self._floor_k * penetration - self._floor_c * np.where(penetration > 0.0, v[2], 0.0)
         ) * self._inv_mass
-        w = s.w
-        jw = p.inertia * w
-        gyro = _cross((w[0], w[1], w[2]), (jw[0], jw[1], jw[2]))
-        alpha = (moment_b + moment_t + p.moment_dist - np.array(gyro)) / p.inertia
+        torque = moment_b + moment_t + p.moment_dist
+        # the gyroscopic term at the midpoint rate (one predictor step): explicit Euler on w x Jw
+        # pumps energy into fast tumbles; this keeps the error O(dt^3) per substep for the cost of a cross
+        w_mid = s.w + (0.5 * dt) * (torque - self._gyro(s.w)) / p.inertia
+        alpha = (torque - self._gyro(w_mid)) / p.inertia
 
         s.v += dt * acc
         s.w += dt * alpha
         s.p += dt * s.v
         s.q[:] = quat.normalised(quat.multiply(s.q, quat.from_rotation_vector(dt * s.w)))
         self.tension, self.string_lift, self.acc, self.alpha = tension, force_t[2], acc, alpha
+
+    def _gyro(self, w: Array) -> Array:
+        """Gyroscopic moment ``w x (J w)`` (3, N)."""
+        jw = self.params.inertia * w
+        return np.array(_cross((w[0], w[1], w[2]), (jw[0], jw[1], jw[2])))
 
     def _wing_loads(self, rot: Array) -> tuple[Array, Array]:
         """Thrust plus flapping counter-force of both wings: body force and moment about the CoM."""

@@ -182,3 +182,14 @@ def test_quaternion_stays_unit_and_true_acc_is_dv_dt() -> None:
         ph.substep(f_ss, delta_cmd)
         np.testing.assert_allclose((ph.state.v - v0) / CFG.substep_s, ph.acc, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(np.linalg.norm(ph.state.q, axis=0), 1.0, atol=1e-12)
+
+
+def test_torque_free_tumble_keeps_its_angular_momentum() -> None:
+    """Motors off, string slack: a fast spin near the major axis must not gain energy numerically."""
+    ph = make()
+    ph.state.w[:, 0] = [70.0, 20.0, -25.0]
+    inertia = ph.params.inertia[:, 0]
+    h0 = np.linalg.norm(inertia * ph.state.w[:, 0])
+    zero = np.zeros((2, 1))
+    run(ph, zero, zero, 0.3)  # falls 0.44 m: the string stays slack
+    assert np.linalg.norm(inertia * ph.state.w[:, 0]) == pytest.approx(h0, rel=0.002)
