@@ -3,7 +3,7 @@
 Importing ``envs`` registers every ``tether/*`` id with Gymnasium.
 """
 
-import envs.mav  # noqa: F401  registers tether/MAV-*
+import envs.mav  # registers tether/MAV-*
 import envs.ship  # noqa: F401  registers tether/Ship-*
 from envs.factory import make_vector_env
 
