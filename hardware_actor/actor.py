@@ -1,0 +1,120 @@
+"""HardwareActor: fly episodes on the rig with a local policy; spool every transition before sending it.
+
+Plain Python (the Ray wrapping lives in ``distributed/``): the sink and the weight source are injected
+callables. Nothing remote runs on the control thread: batches go to disk and a sender thread delivers
+them; weights are fetched between episodes in a worker thread with a timeout.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from actors.chunker import TransitionChunker
+from actors.noise import ActionNoise
+from actors.policy import LocalPolicy
+from hardware_actor.rig_env import RigEnv
+from hardware_actor.spool import SpoolSender, TransitionSpool
+from learner.batch import PolicyWeights
+
+log = logging.getLogger(__name__)
+GetIfNewer = Callable[[int], PolicyWeights | None]
+
+
+@dataclass(frozen=True)
+class EpisodeReport:
+    """What one real episode did."""
+
+    steps: int
+    reward: float
+    terminated: bool
+    safety: str | None
+    max_overrun_s: float
+    policy_version: int
+
+
+class HardwareActor:
+    """Runs :class:`RigEnv` episodes; ``weights_timeout_s`` bounds the between-episode weight refresh."""
+
+    def __init__(
+        self,
+        env: RigEnv,
+        policy: LocalPolicy,
+        noise: ActionNoise,
+        chunker: TransitionChunker,
+        spool: TransitionSpool,
+        sender: SpoolSender,
+        get_if_newer: GetIfNewer,
+        *,
+        weights_timeout_s: float = 2.0,
+    ) -> None:
+        self.env, self.policy, self.noise, self.chunker = env, policy, noise, chunker
+        self.spool, self.sender, self.get_if_newer = spool, sender, get_if_newer
+        self.weights_timeout_s = weights_timeout_s
+        self._pool = cf.ThreadPoolExecutor(1, thread_name_prefix="weights")
+        self._fetch: cf.Future[PolicyWeights | None] | None = None
+
+    def run_episode(self) -> EpisodeReport:
+        """Fly one episode (operator-gated reset included), spool its transitions, then refresh weights."""
+        obs, _ = self.env.reset()
+        steps, total, max_overrun, info = 0, 0.0, 0.0, {}
+        terminated = truncated = False
+        while not (terminated or truncated):
+            action = np.clip(self.policy.act(obs[None])[0] + self.noise.sample()[0], -1.0, 1.0)
+            next_obs, reward, terminated, truncated, info = self.env.step(action)
+            self._spool(
+                self.chunker.add(
+                    obs[None], action[None], np.array([reward]), next_obs[None],
+                    np.array([terminated]), np.array([truncated]), self.policy.version,
+                )
+            )  # fmt: skip
+            obs, steps, total = next_obs, steps + 1, total + reward
+            max_overrun = max(max_overrun, info["overrun_s"])
+        self._spool(self.chunker.flush())
+        self.noise.reset(np.ones(1, bool))
+        version = self.policy.version
+        self.refresh_weights()
+        return EpisodeReport(steps, total, terminated, info.get("safety"), max_overrun, version)
+
+    def refresh_weights(self) -> bool:
+        """Load newer weights if the source answers within the timeout; a slow source is left running
+        and asked again next time. Returns True if new weights were loaded."""
+        if self._fetch is None:
+            self._fetch = self._pool.submit(self.get_if_newer, self.policy.version)
+        try:
+            weights = self._fetch.result(timeout=self.weights_timeout_s)
+        except cf.TimeoutError:
+            log.warning(
+                "weight source did not answer in %.1f s; flying v%d",
+                self.weights_timeout_s,
+                self.policy.version,
+            )
+            return False
+        except Exception as exc:  # the learner is gone: keep flying the weights we have
+            log.warning("weight refresh failed (%s); flying v%d", exc, self.policy.version)
+            weights = None
+        self._fetch = None
+        if weights is None:
+            return False
+        try:
+            self.policy.load(weights)
+        except FloatingPointError as exc:
+            log.error("refused weights: %s", exc)
+            return False
+        return True
+
+    def close(self) -> None:
+        """Idle the rig and stop the background threads (unsent batches stay in the spool)."""
+        self.env.close()
+        self.sender.close()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+
+    def _spool(self, chunks: list) -> None:
+        for chunk in chunks:
+            self.spool.append(chunk)
+        if chunks:
+            self.sender.notify()

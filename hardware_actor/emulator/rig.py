@@ -1,0 +1,86 @@
+"""The rig emulator: the envs.mav simulator as the world, fed by the emulated Arduino's PPM, publishing
+mocap datagrams over UDP (to the actor, or to ``ros_bridge.publisher`` for the ROS path)."""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from envs.mav.config import MavConfig
+from envs.mav.goals import StringClimbGoal
+from envs.mav.layout import MOCAP_DIM
+from envs.mav.sim import MavSim
+from envs.mav.tasks import hanging_start
+from hardware_actor.emulator.arduino import EmulatedArduino
+from hardware_actor.mocap.wire import MocapFrame, encode
+
+
+def emulator_config() -> MavConfig:
+    """The emulator's world: 100 Hz steps (one per mocap sample) and randomised parameters, so the
+    emulated MAV differs from the sim actors' nominal one (a sim-to-real gap)."""
+    return MavConfig(control_hz=100.0)
+
+
+@dataclass
+class EmulatorConfig:
+    """Where mocap goes, the world's config and seed; ``mocap_drop`` is the chance a frame is lost."""
+
+    mocap_target: tuple[str, int]
+    mav: MavConfig = field(default_factory=emulator_config)
+    seed: int = 0
+    mocap_drop: float = 0.0
+
+
+class RigEmulator:
+    """Runs the world in real time in a thread; ``arduino.slave_path`` is the serial port to open.
+
+    Faults: ``pause_mocap`` (the Vicon stops streaming), ``arduino.cut`` (the serial cable is pulled).
+    """
+
+    def __init__(self, cfg: EmulatorConfig, firmware_lib: Path) -> None:
+        self.cfg = cfg
+        self.arduino = EmulatedArduino(firmware_lib)
+        self.rng = np.random.default_rng(cfg.seed)
+        self.sim = MavSim(1, cfg.mav)
+        self.sim.reset(np.ones(1, bool), self.rng, hanging_start(self.sim, StringClimbGoal(), 1, self.rng))
+        self.pause_mocap = threading.Event()
+        self.frames_sent = 0
+        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="rig-emulator", daemon=True)
+        self._thread.start()
+
+    def close(self) -> None:
+        """Stop the world and the Arduino."""
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        self.arduino.close()
+        self._sock.close()
+
+    def __enter__(self) -> RigEmulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _run(self) -> None:
+        period = 1.0 / self.cfg.mav.control_hz
+        deadline = time.monotonic()
+        seq = 0
+        while not self._stop.is_set():
+            ppm, _ = self.arduino.channels()
+            self.sim.ppm[0] = ppm
+            self.sim.step(np.zeros((1, 4)))  # the PPM is already absolute: a zero action keeps it
+            values = self.sim.observe_raw()[0, :MOCAP_DIM]
+            if not self.pause_mocap.is_set() and self.rng.random() >= self.cfg.mocap_drop:
+                frame = MocapFrame(seq, time.time(), tuple(float(v) for v in values))
+                self._sock.sendto(encode(frame), self.cfg.mocap_target)
+                self.frames_sent += 1
+            seq += 1
+            deadline += period
+            self._stop.wait(max(0.0, deadline - time.monotonic()))

@@ -1,0 +1,163 @@
+"""RigEnv: the real rig as a Gymnasium env with the spaces and reward of the matching ``tether/MAV-*`` task.
+
+Each ``step`` sends the safety-filtered PPM, waits for the next tick of a fixed-rate clock and observes
+the newest mocap frame. The observation, the PPM cast and the reward come from ``envs.mav``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from envs.mav import ENV_IDS
+from envs.mav.config import MavConfig
+from envs.mav.layout import ACT_DIM, MOCAP_DIM, OBS_DIM, OMEGA, VEL
+from envs.mav.normalise import ObservationNormaliser
+from envs.mav.ppm import PpmCast
+from envs.mav.tasks import GOALS
+from hardware_actor.mocap.udp_source import UdpMocapSource
+from hardware_actor.safety import SafetyLayer, SafetyLimits, state_fault
+from hardware_actor.serial_link import SerialLink
+
+
+def cli_confirm() -> bool:
+    """Ask the operator on the terminal whether to start the next episode."""
+    return input("MAV hanging still, motors idle. Start the next episode? [y/N] ").strip().lower() == "y"
+
+
+class RigEnv(gym.Env):
+    """One real MAV. ``confirm`` gates each episode unless ``auto_reset`` (wait until it hangs still)."""
+
+    def __init__(
+        self,
+        env_id: str,
+        serial: SerialLink,
+        mocap: UdpMocapSource,
+        *,
+        config: MavConfig | None = None,
+        limits: SafetyLimits | None = None,
+        confirm: Callable[[], bool] = cli_confirm,
+        auto_reset: bool = False,
+        estop: Callable[[], bool] = lambda: False,
+        max_episode_steps: int | None = None,
+    ) -> None:
+        goal_name, default_steps = ENV_IDS[env_id]
+        self.cfg = config or MavConfig()
+        self.spec_goal = GOALS[goal_name]
+        self.goal = self.spec_goal.config()
+        self.cast = PpmCast(self.cfg.action)
+        self.normaliser = ObservationNormaliser(self.cfg)
+        clip = self.normaliser.clip
+        self.observation_space = spaces.Box(-clip, clip, (OBS_DIM,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
+        self.serial, self.mocap, self.confirm, self.auto_reset, self.estop = (
+            serial,
+            mocap,
+            confirm,
+            auto_reset,
+            estop,
+        )
+        self.safety = SafetyLayer(limits or SafetyLimits())
+        self.period = 1.0 / self.cfg.control_hz
+        self.max_episode_steps = max_episode_steps or default_steps
+        self._deadline = time.monotonic()
+        self._steps = 0
+
+    def _state(self) -> tuple[np.ndarray, float]:
+        latest = self.mocap.latest()
+        if latest is None:
+            return np.full(MOCAP_DIM, np.nan), float("inf")
+        return np.asarray(latest.frame.values), latest.age()
+
+    def _tick(self) -> float:
+        """Sleep to the next deadline of the fixed-rate clock; return the overrun in seconds (>= 0)."""
+        self._deadline += self.period
+        now = time.monotonic()
+        if now > self._deadline:
+            overrun, self._deadline = now - self._deadline, now
+            return overrun
+        time.sleep(self._deadline - now)
+        return 0.0
+
+    def _idle(self) -> None:
+        self.safety.reset()
+        self.serial.send(self.safety.ppm)
+
+    def _hanging_still(self, state: np.ndarray) -> bool:
+        return bool(np.linalg.norm(state[VEL]) < 0.05 and np.linalg.norm(state[OMEGA]) < 0.3)
+
+    def _wait_for_start(self) -> None:
+        still_since = None
+        while True:
+            self._idle()
+            if not self.auto_reset:
+                if self.confirm():
+                    return
+                continue
+            state, age = self._state()
+            now = time.monotonic()
+            ok = age < self.safety.limits.stale_s and self._hanging_still(state)
+            still_since = (still_since or now) if ok else None
+            if still_since is not None and now - still_since >= 1.0:
+                return
+            time.sleep(self.period)
+
+    def _observe(self) -> tuple[np.ndarray, np.ndarray]:
+        state, _ = self._state()
+        raw = np.concatenate([state, np.asarray(self.safety.ppm, np.float64)])
+        return raw, self.normaliser.normalise(raw)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict]:
+        """Idle the motors, wait for the operator (or stillness), then ramp to the task's trim PPM."""
+        super().reset(seed=seed)
+        self._wait_for_start()
+        self._deadline = time.monotonic()
+        trim = np.asarray(self.cast.trim, np.float64)
+        for _ in range(100):  # the ramp is slew limited: a few periods from idle to trim
+            state, age = self._state()
+            verdict = self.safety.filter(trim, state, age, self.period, self.estop())
+            self.serial.send(verdict.ppm)
+            self._tick()
+            if not verdict.ok or np.array_equal(verdict.ppm, trim):
+                break
+        self._steps = 0
+        raw, obs = self._observe()
+        return obs, {"obs_raw": raw, "safety": self.safety.tripped}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Send one safety-filtered PPM command, wait one period, observe and score."""
+        prev_ppm = np.asarray(self.safety.ppm, np.float64)
+        try:
+            target = self.cast.step(prev_ppm[None], np.asarray(action, np.float64)[None])[0]
+        except ValueError:
+            target = np.full(4, np.nan)  # non-finite action: the safety layer trips on it
+        state, age = self._state()
+        verdict = self.safety.filter(target, state, age, self.period, self.estop())
+        self.serial.send(verdict.ppm)
+        overrun = self._tick()
+        state, age = self._state()
+        reason = "estop" if self.estop() else state_fault(state, age, self.safety.limits)
+        if verdict.ok and reason is not None:  # the state at the end of the period must be safe too
+            verdict = self.safety.trip(reason)
+            self.serial.send(verdict.ppm)
+        raw, obs = self._observe()
+        terms, crash = self.spec_goal.reward(raw[None], prev_ppm[None], self.cfg, self.goal)
+        self._steps += 1
+        terminated = bool(crash[0]) or not verdict.ok
+        truncated = not terminated and self._steps >= self.max_episode_steps
+        if terminated or truncated:
+            self._idle()
+        info = {"obs_raw": raw, "safety": verdict.reason, "overrun_s": overrun, "mocap_age_s": age}
+        info.update({k: float(v[0]) for k, v in terms.items()})
+        return obs, float(sum(v[0] for v in terms.values())), terminated, truncated, info
+
+    def close(self) -> None:
+        """Always leave the rig idle."""
+        self._idle()

@@ -1,0 +1,87 @@
+"""End to end on the emulator: pty serial into the real firmware core, UDP mocap from envs.mav physics."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from actors.chunker import TransitionChunker
+from actors.noise import ActionNoise, NoiseConfig
+from actors.policy import LocalPolicy
+from hardware_actor.actor import HardwareActor
+from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.mocap.udp_source import UdpMocapSource
+from hardware_actor.rig_env import RigEnv
+from hardware_actor.serial_link import SerialLink
+from hardware_actor.spool import SpoolSender, TransitionSpool
+from learner.batch import PolicyWeights
+
+pytestmark = pytest.mark.firmware
+IDLE = (1100, 1100, 1500, 1500)
+
+
+@pytest.fixture
+def rig(firmware_lib: Path) -> Iterator[tuple[RigEmulator, RigEnv]]:
+    with UdpMocapSource() as mocap, RigEmulator(EmulatorConfig(mocap.address), firmware_lib) as emu:
+        link = SerialLink(emu.arduino.slave_path)
+        assert mocap.wait_for(0, timeout=5.0) is not None
+        env = RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=4)
+        yield emu, env
+        link.close()
+
+
+def wait_until(cond, timeout: float) -> float:
+    """Seconds until ``cond()`` held; fails the test after ``timeout``."""
+    start = time.monotonic()
+    while not cond():
+        assert time.monotonic() - start < timeout, "condition not met in time"
+        time.sleep(0.002)
+    return time.monotonic() - start
+
+
+def test_full_episode_through_the_hardware_actor(rig: tuple[RigEmulator, RigEnv], tmp_path: Path) -> None:
+    emu, env = rig
+    stored: dict[str, int] = {}
+    policy = LocalPolicy(23, 4, (16,))
+    newer = PolicyWeights(1, {k: v.numpy().copy() for k, v in policy.net.state_dict().items()})
+    spool = TransitionSpool(tmp_path, "rig0")
+    sender = SpoolSender(spool, lambda rec: stored.setdefault(rec.key, len(rec.batch)), retry_s=0.01)
+    actor = HardwareActor(
+        env, policy, ActionNoise(NoiseConfig(kind="gaussian", sigma=0.1), 1, 4, np.random.default_rng(0)),
+        TransitionChunker(1, 23, 4, gamma=0.99, n_step=1, chunk_size=2, source="real", actor_id="rig0"),
+        spool, sender, lambda version: newer if version < 1 else None,
+    )  # fmt: skip
+    report = actor.run_episode()
+    assert report.steps == 4 or report.terminated
+    assert report.policy_version == 0 and policy.version == 1  # refreshed between episodes only
+    assert report.max_overrun_s < 0.05
+    assert sender.drain(timeout=5.0) and sum(stored.values()) == report.steps
+    wait_until(lambda: emu.arduino.channels() == (IDLE, False), timeout=1.0)  # idle after the episode
+    actor.close()
+
+
+def test_pulled_serial_cable_fails_safe_in_the_firmware_after_300_ms(rig: tuple[RigEmulator, RigEnv]) -> None:
+    emu, env = rig
+    env.serial.send((1500, 1500, 1500, 1500))
+    wait_until(lambda: emu.arduino.channels() == ((1500,) * 4, False), timeout=1.0)
+    emu.arduino.cut.set()
+    elapsed = wait_until(lambda: emu.arduino.channels()[1], timeout=1.0)
+    assert 0.25 <= elapsed <= 0.4 and emu.arduino.channels()[0] == IDLE
+
+
+def test_stopped_mocap_trips_within_100_ms_plus_one_period(rig: tuple[RigEmulator, RigEnv]) -> None:
+    emu, env = rig
+    env.reset()
+    emu.pause_mocap.set()
+    start = time.monotonic()
+    for _ in range(5):
+        _, _, terminated, _, info = env.step(np.zeros(4))
+        if terminated:
+            break
+    assert info["safety"] == "stale_mocap"
+    assert time.monotonic() - start <= 0.1 + env.period + 0.02  # 20 ms slack for this 2-core machine
+    wait_until(lambda: emu.arduino.channels()[0] == IDLE, timeout=0.5)
