@@ -8,7 +8,8 @@ AVR_CC ?= avr-gcc
 AVR_OBJCOPY ?= avr-objcopy
 AVR_SIZE ?= avr-size
 HOST_CC ?= gcc
-WARN = -Wall -Wextra -Werror -std=c99
+EXTRA_CFLAGS ?=
+WARN = -Wall -Wextra -Werror -std=c99 $(EXTRA_CFLAGS)
 CORE = src/rig_core.c src/rig_core.h
 
 .PHONY: all avr host clean

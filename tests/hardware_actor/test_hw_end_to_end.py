@@ -66,8 +66,8 @@ def test_full_episode_through_the_hardware_actor(rig: tuple[RigEmulator, RigEnv]
 
 def test_pulled_serial_cable_fails_safe_in_the_firmware_after_300_ms(rig: tuple[RigEmulator, RigEnv]) -> None:
     emu, env = rig
-    env.serial.send((1500, 1500, 1500, 1500))
-    wait_until(lambda: emu.arduino.channels() == ((1500,) * 4, False), timeout=1.0)
+    ack = env.serial.wait_ack(env.serial.send((1500, 1500, 1500, 1500)), timeout=1.0)
+    assert ack is not None and ack.ppm == (1500,) * 4 and not ack.failsafe  # telemetry over the pty
     emu.arduino.cut.set()
     elapsed = wait_until(lambda: emu.arduino.channels()[1], timeout=1.0)
     assert 0.25 <= elapsed <= 0.4 and emu.arduino.channels()[0] == IDLE
