@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from gymnasium.vector import VectorEnv
 from numpy.typing import NDArray
@@ -49,8 +51,10 @@ class ActingLoop:
         *,
         warmup_steps: int,
         rng: np.random.Generator,
+        logger: Callable[..., None] | None = None,
     ) -> None:
         self.env, self.policy, self.noise, self.chunker = env, policy, noise, chunker
+        self.logger = logger  # called once per step (e.g. actors.rerun_log.logger.RolloutLogger)
         self.warmup_steps, self.rng = warmup_steps, rng
         space = env.single_action_space
         self.low, self.high = space.low.astype(np.float64), space.high.astype(np.float64)
@@ -73,9 +77,10 @@ class ActingLoop:
             action = self.rng.uniform(-1.0, 1.0, (n, len(self.low)))
         else:
             action = np.clip(self.policy.act(self.obs) + self.noise.sample(), -1.0, 1.0)
-        next_obs, reward, terminated, truncated, info = self.env.step(
-            to_env_action(action, self.low, self.high)
-        )
+        env_action = to_env_action(action, self.low, self.high)
+        next_obs, reward, terminated, truncated, info = self.env.step(env_action)
+        if self.logger is not None:
+            self.logger(self.obs, env_action, reward, terminated, truncated, info, self.policy.version)
         done = terminated | truncated
         batches = self.chunker.add(
             self.obs,

@@ -6,10 +6,12 @@ import argparse
 import json
 import logging
 import signal
+import subprocess
 import sys
 import time
 from pathlib import Path
 
+from actors.rerun_log.viewer import cli_overrides, view_command
 from deploy.config_loader import ConfigError, load_config, override_config
 from learner.checkpoint import CheckpointError
 
@@ -26,6 +28,11 @@ def _train(args: argparse.Namespace) -> int:
         overrides.append(f"run.max_seconds={args.max_seconds}")
     if args.address is not None:
         overrides.append(f"cluster.address={args.address}")
+    if args.rerun is not None:
+        try:
+            overrides += cli_overrides(args.rerun)
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
     if args.resume is not None:
         run_dir = Path(args.resume)
         if args.config is None:
@@ -43,6 +50,8 @@ def _train(args: argparse.Namespace) -> int:
     summary = trainer.run()
     print(f"run finished: {summary['env_steps']} env steps, {summary['updates']} updates")
     print(f"checkpoint: {run_dir / 'checkpoint'}   metrics: {run_dir / 'metrics.jsonl'}")
+    if cfg.rerun.mode == "save":
+        print(f"rerun recording: open it with: tether view {run_dir}")
     return 0
 
 
@@ -68,6 +77,10 @@ def _eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def _view(args: argparse.Namespace) -> int:
+    return subprocess.call(view_command(Path(args.run_dir)))
+
+
 def _bench(args: argparse.Namespace) -> int:
     from deploy.bench_core import run_core_bench
 
@@ -91,7 +104,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--resume", metavar="RUN_DIR", help="continue a run: its checkpoint, version lineage and replay"
     )
     t.add_argument("--address", help="join a cluster: auto or HOST:PORT (default: start a local Ray)")
+    t.add_argument(
+        "--rerun",
+        nargs="+",
+        metavar="MODE",
+        help="save (default: RUN_DIR/rerun/*.rrd) | spawn | connect HOST:PORT | serve[=BIND] | off",
+    )
     t.set_defaults(func=_train)
+    v = sub.add_parser("view", help="open a run's Rerun recording in the viewer")
+    v.add_argument("run_dir")
+    v.set_defaults(func=_view)
     e = sub.add_parser("eval", help="run the deterministic policy of a checkpoint")
     e.add_argument("--checkpoint", required=True)
     e.add_argument("--episodes", type=int, default=10)

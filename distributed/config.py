@@ -7,6 +7,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from actors.noise import NoiseConfig
+from actors.rerun_log.config import RerunConfig
 from distributed.replay_config import ReplayConfig
 from learner.config import AgentConfig
 
@@ -96,6 +97,7 @@ class ExperimentConfig(_Strict):
     learner: LearnerLoopConfig = LearnerLoopConfig()
     run: RunConfig = RunConfig()
     cluster: ClusterConfig = ClusterConfig()
+    rerun: RerunConfig = RerunConfig()
 
     @model_validator(mode="after")
     def _unique_names(self) -> ExperimentConfig:

@@ -19,11 +19,13 @@ import numpy as np
 import ray
 import torch
 
+from actors.rerun_log.viewer import how_to_open, resolve
 from distributed.checkpoints import load_run_checkpoint, save_run_checkpoint
 from distributed.cluster import start_ray
 from distributed.config import ExperimentConfig, TaskConfig
 from distributed.evaluation import evaluate_remote
 from distributed.replay_client import ReplayClient
+from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
@@ -96,6 +98,9 @@ class Trainer:
 
     def _start(self) -> None:
         start_ray(self.cfg.cluster)
+        self.rerun_cfg = resolve(self.cfg.rerun, self.run_dir)
+        self.rerun = LearnerLogger(self.rerun_cfg, run_blueprint(self.cfg))
+        log.info(how_to_open(self.cfg.rerun, self.rerun_cfg, self.run_dir))
         rc = self.cfg.replay
         specs = {n: (t.obs_dim, t.act_dim) for n, t in self.tasks.items()}
         self.shards = [
@@ -120,7 +125,14 @@ class Trainer:
         seed = self.cfg.run.seed * 10_007 + 97 * i + 7919 * task.restarts + int(self.elapsed_before)
         return RemoteSimActor.options(
             num_cpus=task.cfg.actors.cpus_per_actor, max_restarts=-1, max_task_retries=0, max_concurrency=4
-        ).remote(task.cfg, f"{task.name}-sim-{i}", self.shards[i % len(self.shards)], self.store, seed)
+        ).remote(
+            task.cfg,
+            f"{task.name}-sim-{i}",
+            self.shards[i % len(self.shards)],
+            self.store,
+            seed,
+            self.rerun_cfg,
+        )
 
     def _publish(self, task: _Task) -> None:
         publish(self.store, task.name, task.learner.publish(), self.cfg.run.call_timeout_s)
@@ -162,6 +174,7 @@ class Trainer:
         if task.learner.updates % self.cfg.learner.publish_every == 0:
             self._publish(task)
         self.last_losses[task.name] = {"critic_loss": result.critic_loss, "mean_q": result.mean_q}
+        self.last_losses[task.name]["td_error"] = float(result.td_abs.mean())
         if result.actor_loss is not None:
             self.last_losses[task.name]["actor_loss"] = result.actor_loss
         return True
@@ -274,6 +287,7 @@ class Trainer:
                     rates = ((env_steps - status_steps) / dt, (self.updates - status_updates) / dt)
                     snapshot = self._snapshot(env_steps, now, *rates)
                     progress.update(env_steps, snapshot)
+                    self.rerun.log_snapshot(snapshot)
                     last_status, status_steps, status_updates = now, env_steps, self.updates
                 if now - last_ckpt >= rc.checkpoint_every_s:
                     self._checkpoint(self.run_dir / "checkpoint", now)
@@ -298,6 +312,7 @@ class Trainer:
         self._checkpoint(self.run_dir / "checkpoint", now)
         ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
         progress.close()
+        self.rerun.close()
 
     def stop(self) -> None:
         """Ask :meth:`run` to finish (thread-safe)."""

@@ -14,6 +14,8 @@ from actors.chunker import TransitionChunker
 from actors.loop import ActingLoop
 from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
+from actors.rerun_log.config import RerunConfig
+from actors.rerun_log.logger import RolloutLogger
 from distributed.config import TaskConfig
 from envs.factory import make_vector_env
 from learner.batch import PolicyWeights
@@ -26,12 +28,21 @@ class SimActor:
     new weights are requested asynchronously and installed when they have arrived.
     """
 
-    def __init__(self, task: TaskConfig, actor_id: str, shard: Any, store: Any, seed: int) -> None:
+    def __init__(
+        self,
+        task: TaskConfig,
+        actor_id: str,
+        shard: Any,
+        store: Any,
+        seed: int,
+        rerun: RerunConfig | None = None,
+    ) -> None:
         torch.set_num_threads(1)
         self.task, self.actor_id, self.shard, self.store = task, actor_id, shard, store
         self.name = task.task_name
         env = make_vector_env(task.env.id, task.actors.envs_per_actor, **task.env.kwargs)
         obs_dim, act_dim = env.single_observation_space.shape[0], env.single_action_space.shape[0]
+        self.rerun = None if rerun is None else RolloutLogger.for_env(rerun, actor_id, env)
         rng = np.random.default_rng(seed)
         self.loop = ActingLoop(
             env,
@@ -49,6 +60,7 @@ class SimActor:
             ),
             warmup_steps=task.actors.warmup_steps,
             rng=rng,
+            logger=self.rerun,
         )
         self.loop.reset(seed=seed)
         self._stop = threading.Event()
@@ -110,8 +122,10 @@ class SimActor:
                 self._weights_fetch = answer[1][0]
 
     def stop(self) -> None:
-        """Ask :meth:`run` to return."""
+        """Ask :meth:`run` to return (and push what was logged to the recording)."""
         self._stop.set()
+        if self.rerun is not None:
+            self.rerun.flush()
 
     def status(self) -> dict[str, Any]:
         """Env steps, loaded weight version and recent episode returns."""

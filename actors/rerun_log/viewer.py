@@ -1,0 +1,87 @@
+"""Driver side of the modes: draw the recording id, start a viewer (spawn/serve), say how to open a run."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import uuid
+from pathlib import Path
+
+from actors.rerun_log.config import RerunConfig
+
+RRD_SUBDIR = "rerun"
+
+
+def rerun_executable() -> str:
+    """The ``rerun`` CLI next to this Python (the venv's), else the one on ``PATH``."""
+    local = Path(sys.executable).with_name("rerun")
+    return str(local) if local.exists() else shutil.which("rerun") or "rerun"
+
+
+def resolve(cfg: RerunConfig, run_dir: Path) -> RerunConfig:
+    """The config every process of the run gets: one recording id; spawn/serve become connect.
+
+    ``spawn`` starts a native viewer on ``grpc_port``; ``serve`` starts a gRPC + web viewer server bound
+    to ``address`` (default 127.0.0.1). Both are started here, once, by the driver.
+    """
+    if cfg.mode == "off":
+        return cfg
+    update: dict[str, object] = {"recording_id": cfg.recording_id or str(uuid.uuid4())}
+    if cfg.mode == "save":
+        update["rrd_dir"] = str(Path(run_dir) / RRD_SUBDIR)
+    elif cfg.mode == "spawn":
+        import rerun as rr
+
+        rr.spawn(port=cfg.grpc_port, connect=False)
+        update |= {"mode": "connect", "address": f"127.0.0.1:{cfg.grpc_port}"}
+    elif cfg.mode == "serve":
+        bind = cfg.address or "127.0.0.1"
+        subprocess.Popen(
+            [rerun_executable(), "--serve-web", "--bind", bind, "--port", str(cfg.grpc_port),
+             "--web-viewer-port", str(cfg.web_port)],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        )  # fmt: skip
+        host = "127.0.0.1" if bind in ("0.0.0.0", "::") else bind
+        update |= {"mode": "connect", "address": f"{host}:{cfg.grpc_port}"}
+    elif cfg.address is None:
+        raise ValueError("rerun.address: mode 'connect' needs HOST:PORT of a running viewer")
+    return cfg.model_copy(update=update)
+
+
+def how_to_open(requested: RerunConfig, resolved: RerunConfig, run_dir: Path) -> str:
+    """One line telling the user where the recording is and how to look at it."""
+    if resolved.mode == "off":
+        return "rerun: off"
+    if requested.mode == "save":
+        return f"rerun: recording {resolved.recording_id}; open it with: tether view {run_dir}"
+    if requested.mode == "serve":
+        host = requested.address or "127.0.0.1"
+        return f"rerun: web viewer at http://{host}:{requested.web_port} (gRPC {resolved.address})"
+    return f"rerun: streaming recording {resolved.recording_id} to {resolved.address}"
+
+
+def view_command(run_dir: Path) -> list[str]:
+    """The command that opens a finished run's recording (all its .rrd files as one recording)."""
+    files = sorted((Path(run_dir) / RRD_SUBDIR).glob("*.rrd"))
+    if not files:
+        raise FileNotFoundError(f"no .rrd files in {Path(run_dir) / RRD_SUBDIR}")
+    return [rerun_executable(), *map(str, files)]
+
+
+def cli_overrides(tokens: list[str]) -> list[str]:
+    """``--rerun`` tokens -> ``--set`` overrides: ``save``, ``spawn``, ``off``, ``connect HOST:PORT``
+    (or ``connect=HOST:PORT``), ``serve`` / ``serve=BIND``. Raises ``ValueError`` on anything else."""
+    mode, _, address = tokens[0].partition("=")
+    rest = tokens[1:]
+    if rest and not address:
+        address, rest = rest[0], rest[1:]
+    if rest or mode not in ("save", "spawn", "connect", "serve", "off"):
+        raise ValueError(
+            f"--rerun {' '.join(tokens)}: expected save|spawn|connect HOST:PORT|serve[=BIND]|off"
+        )
+    if mode == "connect" and not address:
+        raise ValueError("--rerun connect: needs HOST:PORT of the viewer")
+    if address and mode not in ("connect", "serve"):
+        raise ValueError(f"--rerun {mode}: takes no address")
+    return [f"rerun.mode={mode}", *([f"rerun.address={address}"] if address else [])]
