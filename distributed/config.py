@@ -47,8 +47,8 @@ class TaskConfig(_Strict):
 
     @property
     def task_name(self) -> str:
-        """``name`` or, by default, the env id without its namespace."""
-        return self.name or self.env.id.split("/")[-1]
+        """``name`` or, by default, the env id without its module and namespace."""
+        return self.name or self.env.id.split(":")[-1].split("/")[-1]
 
 
 class LearnerLoopConfig(_Strict):

@@ -141,9 +141,8 @@ class Table:
             tree = self.trees[source]
             mass = (np.arange(k) + rng.random(k)) * (tree.total / k)  # stratified, as Schaul et al.
             slots = np.minimum(tree.find(np.minimum(mass, tree.total * (1 - 1e-12))), ring.capacity - 1)
-            idx = (
-                ring.newest_indices()[0] + (slots - ring.newest_indices()[0] % ring.capacity) % ring.capacity
-            )
+            first = ring.total - ring.size
+            idx = first + (slots - first % ring.capacity) % ring.capacity
             prob = tree.get(slots) / tree.total
             weights = (ring.size * prob) ** (-self.cfg.priority_beta)
             weights = weights / weights.max()

@@ -64,6 +64,7 @@ class SimActor:
         )
         self.loop.reset(seed=seed)
         self._stop = threading.Event()
+        self._failed = False
         self._inflight: list[Any] = []
         self._weights_request: Any = None
         self._weights_fetch: Any = None
@@ -71,11 +72,18 @@ class SimActor:
     def run(self, max_seconds: float | None = None) -> int:
         """Act until :meth:`stop` (or ``max_seconds``); returns env steps taken so far."""
         self._stop.clear()
+        if self._failed:  # the last run died inside env code: its episodes cannot be trusted
+            self.loop.reset()
+            self._failed = False
         deadline = None if max_seconds is None else time.monotonic() + max_seconds
-        while not self._stop.is_set() and (deadline is None or time.monotonic() < deadline):
-            for batch in self.loop.step():
-                self._insert(batch)
-            self._poll_weights()
+        try:
+            while not self._stop.is_set() and (deadline is None or time.monotonic() < deadline):
+                for batch in self.loop.step():
+                    self._insert(batch)
+                self._poll_weights()
+        except Exception:
+            self._failed = True
+            raise
         return self.loop.env_steps
 
     def _insert(self, batch: Any) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 import gymnasium as gym
@@ -11,12 +12,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 def make_vector_env(env_id: str, num_envs: int, **kwargs: Any) -> VectorEnv:
     """Return ``num_envs`` copies of ``env_id`` as one ``VectorEnv`` with same-step autoreset.
 
+    ``env_id`` may be ``"package.module:EnvId"`` (as in ``gym.make``) for an env registered by that module.
     Envs registered with a native vector entry point (every ``tether/*`` id) get it; any other
     Gymnasium env (e.g. ``Pendulum-v1``) is wrapped in a ``SyncVectorEnv``. Raises ``ValueError`` if the
     id is unknown or its spaces are not ``Box``.
     """
     import envs  # noqa: F401  (registers the tether/* ids)
 
+    if ":" in env_id:  # Gymnasium's "module:EnvId" form: import the module that registers EnvId
+        module, _, env_id = env_id.partition(":")
+        importlib.import_module(module)
     if env_id not in gym.registry:
         raise ValueError(f"unknown env id {env_id!r} (not registered with gymnasium)")
     spec = gym.registry[env_id]

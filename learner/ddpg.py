@@ -102,7 +102,7 @@ class DDPGLearner:
             soft_update_(self.actor_target, self.actor, cfg.tau)
             soft_update_(self.critics_target, self.critics, cfg.tau)
         td_abs = (qs[0] - y).abs().detach().cpu().numpy().astype(np.float32)
-        return UpdateResult(float(critic_loss.detach()), actor_loss, float(qs[0].mean()), td_abs)
+        return UpdateResult(float(critic_loss.detach()), actor_loss, float(qs[0].mean().detach()), td_abs)
 
     def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         if not torch.isfinite(loss):

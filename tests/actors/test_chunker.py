@@ -1,0 +1,65 @@
+"""n-step folding of per-step results into transition chunks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from actors.chunker import TransitionChunker
+
+
+def _chunker(n: int, num_envs: int = 2, chunk: int = 1) -> TransitionChunker:
+    return TransitionChunker(num_envs, 1, 1, gamma=0.5, n_step=n, chunk_size=chunk, source="sim", actor_id="a")
+
+
+def _step(c: TransitionChunker, t: int, term=(False, False), trunc=(False, False)):
+    obs = np.array([[t], [100 + t]], np.float32)
+    return c.add(
+        obs, np.zeros((2, 1)), np.array([1.0, 2.0]) * (t + 1), obs + 1, np.array(term), np.array(trunc), 7
+    )
+
+
+def test_one_step_emits_every_step_with_gamma_discount():
+    c = _chunker(1)
+    (b,) = _step(c, 0)
+    assert b.reward.tolist() == [1.0, 2.0]
+    assert b.discount.tolist() == [0.5, 0.5]
+    assert b.next_obs[:, 0].tolist() == [1.0, 101.0]
+    assert b.policy_version.tolist() == [7, 7]
+
+
+def test_three_step_return_is_discounted_sum():
+    c = _chunker(3)
+    assert _step(c, 0) == [] and _step(c, 1) == []
+    (b,) = _step(c, 2)
+    # env 0 rewards 1, 2, 3 -> 1 + 0.5*2 + 0.25*3 ; next_obs = s_3 = 2 + 1
+    assert b.reward.tolist() == pytest.approx([2.75, 5.5])
+    assert b.obs[:, 0].tolist() == [0.0, 100.0]
+    assert b.next_obs[:, 0].tolist() == [3.0, 103.0]
+    assert b.discount.tolist() == [0.125, 0.125]
+
+
+def test_episode_end_flushes_short_windows_and_keeps_flags():
+    c = _chunker(3)
+    _step(c, 0)
+    (b,) = _step(c, 1, term=(True, False), trunc=(False, True))
+    # both envs ended after 2 steps: windows of length 2 (from t=0) and 1 (from t=1), for each env
+    assert len(b) == 4
+    assert sorted(b.discount.tolist()) == [0.25, 0.25, 0.5, 0.5]
+    assert b.terminated.sum() == 2 and b.truncated.sum() == 2
+    env0 = b.obs[:, 0] < 50
+    assert sorted(b.reward[env0].tolist()) == pytest.approx([2.0, 2.0])  # 1 + 0.5*2 and 2
+    # after the reset nothing is pending: the next windows start fresh
+    assert _step(c, 2) == []
+
+
+def test_no_step_is_lost_over_many_episodes():
+    rng = np.random.default_rng(0)
+    c = _chunker(4, num_envs=2, chunk=5)
+    rows = 0
+    for t in range(200):
+        term = tuple(rng.random(2) < 0.1)
+        rows += sum(len(b) for b in _step(c, t, term=term))
+    rows += sum(len(b) for b in c.flush())
+    pending_windows = int(c.count.sum())  # steps whose n-step window is still open
+    assert rows + pending_windows == 400

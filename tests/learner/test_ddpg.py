@@ -1,0 +1,120 @@
+"""DDPG/TD3 math against hand-computed values."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from learner.batch import SampleBatch
+from learner.config import AgentConfig
+from learner.ddpg import DDPGLearner, soft_update_, td_target
+
+
+def _batch(n: int = 4, obs_dim: int = 3, act_dim: int = 2, seed: int = 0, **over) -> SampleBatch:
+    rng = np.random.default_rng(seed)
+    fields = {
+        "obs": rng.standard_normal((n, obs_dim)).astype(np.float32),
+        "action": rng.uniform(-1, 1, (n, act_dim)).astype(np.float32),
+        "reward": rng.standard_normal(n).astype(np.float32),
+        "next_obs": rng.standard_normal((n, obs_dim)).astype(np.float32),
+        "terminated": np.array([False, True, False, True][:n]),
+        "discount": np.full(n, 0.9, np.float32),
+        "weights": np.ones(n, np.float32),
+        "keys": np.arange(n),
+        "source_index": np.zeros(n, np.int8),
+        "policy_version": np.zeros(n, np.int64),
+    }
+    fields.update(over)
+    return SampleBatch(**fields)
+
+
+def test_td_target_bootstraps_on_truncation_not_on_termination():
+    r = torch.tensor([1.0, 1.0])
+    next_q = torch.tensor([10.0, 10.0])
+    terminated = torch.tensor([0.0, 1.0])  # row 0: truncated (or running), row 1: terminated
+    y = td_target(r, torch.tensor([0.99, 0.99]), terminated, next_q)
+    assert y.tolist() == pytest.approx([1.0 + 0.99 * 10.0, 1.0])
+
+
+def test_soft_update_is_polyak_average():
+    a, b = torch.nn.Linear(2, 2), torch.nn.Linear(2, 2)
+    before = [p.detach().clone() for p in a.parameters()]
+    soft_update_(a, b, 0.1)
+    for pa, p0, pb in zip(a.parameters(), before, b.parameters(), strict=True):
+        torch.testing.assert_close(pa, 0.9 * p0 + 0.1 * pb)
+
+
+def test_targets_are_hard_copies_at_start():
+    learner = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8)))
+    for t, o in zip(learner.actor_target.parameters(), learner.actor.parameters(), strict=True):
+        assert torch.equal(t, o) and t.data_ptr() != o.data_ptr()
+
+
+def test_critic_loss_matches_hand_computed_target():
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8), critic_action_layer=1, tau=0.5)
+    learner = DDPGLearner(3, 2, cfg)
+    b = _batch()
+    with torch.no_grad():
+        next_a = learner.actor_target(torch.as_tensor(b.next_obs))
+        next_q = learner.critics_target[0](torch.as_tensor(b.next_obs), next_a)[:, 0].numpy()
+        q = learner.critics[0](torch.as_tensor(b.obs), torch.as_tensor(b.action))[:, 0].numpy()
+    y = b.reward + b.discount * (1.0 - b.terminated) * next_q
+    expected_loss = np.mean((q - y) ** 2)
+    result = learner.update(b)
+    assert result.critic_loss == pytest.approx(expected_loss, rel=1e-5)
+    np.testing.assert_allclose(result.td_abs, np.abs(q - y), rtol=1e-5)
+    assert result.actor_loss is not None
+
+
+def test_actor_step_follows_deterministic_policy_gradient():
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8), actor_lr=1e-3, critic_lr=1e-12)
+    learner = DDPGLearner(3, 2, cfg)
+    b = _batch()
+    obs = torch.as_tensor(b.obs)
+    q_before = learner.critics[0](obs, learner.actor(obs)).mean().item()
+    for _ in range(20):
+        learner.update(b)
+    q_after = learner.critics[0](obs, learner.actor(obs)).mean().item()
+    assert q_after > q_before  # the actor climbs Q; the (frozen) critic barely moved
+
+
+def test_td3_uses_twin_critics_and_delays_actor():
+    cfg = AgentConfig(algo="td3", actor_hidden=(8,), critic_hidden=(8, 8), policy_delay=2)
+    learner = DDPGLearner(3, 2, cfg)
+    assert len(learner.critics) == 2
+    assert learner.update(_batch()).actor_loss is None
+    assert learner.update(_batch()).actor_loss is not None
+
+
+def test_nan_loss_raises_before_the_step():
+    learner = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8)))
+    before = [p.detach().clone() for p in learner.critics.parameters()]
+    bad = _batch(reward=np.array([np.nan, 0, 0, 0], np.float32))
+    with pytest.raises(FloatingPointError, match="critic loss"):
+        learner.update(bad)
+    for p, p0 in zip(learner.critics.parameters(), before, strict=True):
+        assert torch.equal(p, p0)
+
+
+def test_publish_refuses_non_finite_weights_and_keeps_version():
+    learner = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8)))
+    assert learner.publish().version == 1
+    with torch.no_grad():
+        next(learner.actor.parameters())[0, 0] = float("inf")
+    with pytest.raises(FloatingPointError, match="not finite"):
+        learner.publish()
+    assert learner.version == 1
+
+
+def test_state_dict_round_trip_restores_everything():
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8))
+    a = DDPGLearner(3, 2, cfg, seed=1)
+    for _ in range(3):
+        a.update(_batch())
+    a.publish()
+    b = DDPGLearner(3, 2, cfg, seed=2)
+    b.load_state_dict(a.state_dict())
+    assert (b.updates, b.version) == (3, 1)
+    ra, rb = a.update(_batch(seed=5)), b.update(_batch(seed=5))
+    assert ra.critic_loss == pytest.approx(rb.critic_loss, rel=1e-6)
