@@ -1,0 +1,35 @@
+# The whole set-up on a fresh machine is one of these two commands (each builds what it needs):
+#   make train   -- train the default experiment (deploy/configs/laptop.yaml) on a local, embedded Ray
+#   make test    -- install the Debian packages the tests need, then run the whole test suite
+PYTHON ?= python3
+VENV := .venv
+STAMP := $(VENV)/.installed
+CONFIG ?= laptop
+ARGS ?=
+
+.PHONY: train test lint bench venv
+
+$(STAMP): pyproject.toml
+	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q "torch==2.13.0"
+	$(VENV)/bin/pip install -q -e ".[dev]"
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+train: $(STAMP)
+	$(VENV)/bin/tether train --config $(CONFIG) $(ARGS)
+
+test: $(STAMP)
+	bash deploy/install_system_deps.sh
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/pytest -q -ra $(ARGS)
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check . && duplicates --change
+
+bench: $(STAMP)
+	$(VENV)/bin/tether bench core
+	$(VENV)/bin/python -m envs.mav.bench
+	$(VENV)/bin/python -m envs.ship.bench
