@@ -35,6 +35,7 @@ from learner.ddpg import DDPGLearner
 
 log = logging.getLogger(__name__)
 RemoteShard = ray.remote(ReplayShard)
+REMOTE_ERRORS = (ray.exceptions.RayError, ray.exceptions.GetTimeoutError)
 RemoteWeightStore = ray.remote(WeightStore)
 
 
@@ -151,7 +152,7 @@ class Trainer:
             except ray.exceptions.ActorDiedError as e:
                 log.warning("actor %s-sim-%d died (%s); starting a new one", task.name, i, type(e).__name__)
                 task.actors[i] = self._make_actor(task, i)
-            except (ray.exceptions.RayError, ray.exceptions.GetTimeoutError) as e:
+            except REMOTE_ERRORS as e:
                 log.warning(
                     "actor %s-sim-%d failed (%s); restarting its loop", task.name, i, type(e).__name__
                 )
@@ -164,8 +165,13 @@ class Trainer:
         """One update for ``task`` if replay allows it; returns whether an update happened."""
         if task.pending is None:
             task.pending = self.replay.request(task.name, task.cfg.agent.batch_size)
-        batch = self.replay.collect(task.pending)
-        task.pending = self.replay.request(task.name, task.cfg.agent.batch_size)  # prefetch the next one
+        try:
+            batch = self.replay.collect(task.pending)
+            task.pending = self.replay.request(task.name, task.cfg.agent.batch_size)  # prefetch the next one
+        except REMOTE_ERRORS as e:  # a shard restarting: it comes back with its data, ask again later
+            log.warning("replay did not answer a sample (%s); retrying", type(e).__name__)
+            task.pending = None
+            return False
         if batch is None:
             return False
         result = task.learner.update(batch)
@@ -227,7 +233,7 @@ class Trainer:
     def _snapshot(self, env_steps: int, now: float, steps_rate: float, upd_rate: float) -> dict[str, Any]:
         try:
             replay = merge_replay_stats(self.replay.stats())
-        except (ray.exceptions.RayError, ray.exceptions.GetTimeoutError):
+        except REMOTE_ERRORS:
             replay = {}
         tasks = {}
         for n, t in self.tasks.items():
@@ -266,7 +272,10 @@ class Trainer:
             while not self.stop_event.is_set():
                 now = time.monotonic()
                 if now - last_refresh >= 0.2:
-                    self.replay.refresh()
+                    try:
+                        self.replay.refresh()
+                    except REMOTE_ERRORS as e:
+                        log.warning("replay did not answer a size query (%s)", type(e).__name__)
                     env_steps = int(sum(self.replay.inserted.values()))
                     last_refresh = now
                 if rc.max_env_steps is not None and env_steps >= rc.max_env_steps:
