@@ -29,20 +29,21 @@ MAX_RECORD = 256 * 1024 * 1024
 _ALLOWED_KINDS = set("biuf")
 
 
-def encode_record(task: str, batch: TransitionBatch) -> bytes:
-    """Serialise one batch of ``task`` as a framed record."""
+def encode_record(task: str, batch: TransitionBatch, key: str | None = None) -> bytes:
+    """Serialise one batch of ``task`` (and its idempotency ``key``, if any) as a framed record."""
     arrays = {
         k: [v.dtype.str, list(v.shape), np.ascontiguousarray(v).tobytes()] for k, v in batch.arrays().items()
     }
-    payload = msgpack.packb(
-        {"task": task, "source": batch.source, "actor_id": batch.actor_id, "arrays": arrays},
-        use_bin_type=True,
-    )
+    obj = {"task": task, "source": batch.source, "actor_id": batch.actor_id, "arrays": arrays}
+    if key is not None:
+        obj["key"] = key
+    payload = msgpack.packb(obj, use_bin_type=True)
     return HEADER.pack(MAGIC, len(payload), zlib.crc32(payload)) + payload
 
 
-def decode_payload(payload: bytes) -> tuple[str, TransitionBatch]:
-    """Parse a record payload; raises ``ValueError`` on anything but plain numeric arrays."""
+def decode_payload(payload: bytes) -> tuple[str, TransitionBatch, str | None]:
+    """Parse a record payload into ``(task, batch, key)`` (``key`` is None in records written without
+    one); raises ``ValueError`` on anything but plain numeric arrays."""
     obj = msgpack.unpackb(payload, raw=False)
     arrays = {}
     for name, (dtype_str, shape, data) in obj["arrays"].items():
@@ -50,7 +51,8 @@ def decode_payload(payload: bytes) -> tuple[str, TransitionBatch]:
         if dt.kind not in _ALLOWED_KINDS:
             raise ValueError(f"refusing dtype {dt} for {name}")
         arrays[name] = np.frombuffer(data, dtype=dt).reshape(shape).copy()
-    return obj["task"], TransitionBatch(source=obj["source"], actor_id=obj["actor_id"], **arrays)
+    batch = TransitionBatch(source=obj["source"], actor_id=obj["actor_id"], **arrays)
+    return obj["task"], batch, obj.get("key")
 
 
 @dataclass
@@ -72,17 +74,18 @@ class SegmentLog:
         self._rows_in_current = 0
         self._last_sync = time.monotonic()
 
-    def replay(self) -> Iterator[tuple[str, TransitionBatch]]:
-        """Yield every intact record on disk, oldest first (call once, before appending)."""
+    def replay(self) -> Iterator[tuple[str, TransitionBatch, str | None]]:
+        """Yield ``(task, batch, key)`` of every intact record on disk, oldest first (call once, before
+        appending)."""
         for path in sorted(self.dir.glob("segment-*.trb")):
             seg = _Segment(path)
             self.segments.append(seg)
-            for task, batch in self._read(path):
-                key = (task, batch.source)
-                seg.rows[key] = seg.rows.get(key, 0) + len(batch)
-                yield task, batch
+            for task, batch, key in self._read(path):
+                rows = (task, batch.source)
+                seg.rows[rows] = seg.rows.get(rows, 0) + len(batch)
+                yield task, batch, key
 
-    def _read(self, path: Path) -> Iterator[tuple[str, TransitionBatch]]:
+    def _read(self, path: Path) -> Iterator[tuple[str, TransitionBatch, str | None]]:
         data = path.read_bytes()
         pos = 0
         while pos < len(data):
@@ -104,15 +107,16 @@ class SegmentLog:
         self.corrupt_records += 1
         log.warning("replay segment %s: %s at byte %d; the rest of this segment is skipped", path, why, pos)
 
-    def append(self, task: str, batch: TransitionBatch) -> None:
-        """Write one batch; fsync if the interval has passed; rotate segments by size."""
+    def append(self, task: str, batch: TransitionBatch, key: str | None = None) -> None:
+        """Write one batch (with its idempotency ``key``); fsync if the interval has passed; rotate
+        segments by size."""
         if self._file is None or self._rows_in_current >= self.segment_rows:
             self._rotate()
         assert self._file is not None
-        self._file.write(encode_record(task, batch))
-        key = (task, batch.source)
+        self._file.write(encode_record(task, batch, key))
+        rows = (task, batch.source)
         seg = self.segments[-1]
-        seg.rows[key] = seg.rows.get(key, 0) + len(batch)
+        seg.rows[rows] = seg.rows.get(rows, 0) + len(batch)
         self._rows_in_current += len(batch)
         if time.monotonic() - self._last_sync >= self.interval_s:
             self.sync()

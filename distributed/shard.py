@@ -15,6 +15,41 @@ from distributed.replay_config import ReplayConfig
 from learner.batch import SOURCES, SampleBatch, TransitionBatch
 
 log = logging.getLogger(__name__)
+KEY_WINDOW = 1024
+
+
+class SeenKeys:
+    """Idempotency keys ``actor_id:seq`` already stored, per actor: the highest seq and the last
+    ``window`` seqs below it (a spool resends in order, so anything older than the window is a duplicate)."""
+
+    def __init__(self, window: int = KEY_WINDOW) -> None:
+        self.window = window
+        self._high: dict[str, int] = {}
+        self._recent: dict[str, set[int]] = {}
+
+    @staticmethod
+    def parse(key: str) -> tuple[str, int]:
+        """``(actor_id, seq)`` of ``key``; raises ``ValueError`` if it is not ``actor_id:seq``."""
+        actor, sep, seq = key.rpartition(":")
+        if not sep or not actor or not seq.isdigit():
+            raise ValueError(f"idempotency key must be 'actor_id:seq', got {key!r}")
+        return actor, int(seq)
+
+    def seen(self, key: str) -> bool:
+        """Whether ``key`` was already added (or is older than the window)."""
+        actor, seq = self.parse(key)
+        high = self._high.get(actor)
+        return high is not None and (seq <= high - self.window or seq in self._recent[actor])
+
+    def add(self, key: str) -> None:
+        """Remember ``key`` as stored."""
+        actor, seq = self.parse(key)
+        high = max(self._high.get(actor, seq), seq)
+        self._high[actor] = high
+        recent = self._recent.setdefault(actor, set())
+        recent.add(seq)
+        if len(recent) > 2 * self.window:  # amortised: prune once the set doubled
+            recent.difference_update([s for s in recent if s <= high - self.window])
 
 
 class ReplayShard:
@@ -33,14 +68,17 @@ class ReplayShard:
         self.rng = np.random.default_rng(seed + 1000 * shard)
         self.tables = {task: Table(od, ad, cfg, shard) for task, (od, ad) in specs.items()}
         self.restored_rows = 0
+        self.keys, self.duplicates = SeenKeys(), 0
         self.log: SegmentLog | None = None
         if persist_dir is not None and cfg.persist:
             self.log = SegmentLog(
                 Path(persist_dir), segment_rows=cfg.segment_rows, interval_s=cfg.persist_interval_s
             )
-            for task, batch in self.log.replay():
+            for task, batch, key in self.log.replay():
                 if task in self.tables:
                     self.restored_rows += self.tables[task].insert(batch)
+                    if key is not None:
+                        self.keys.add(key)
             if self.restored_rows:
                 log.info("replay shard %d restored %d rows from %s", shard, self.restored_rows, persist_dir)
 
@@ -50,15 +88,22 @@ class ReplayShard:
         except KeyError:
             raise ValueError(f"unknown task {task!r}; this replay holds {sorted(self.tables)}") from None
 
-    def insert(self, task: str, batch: TransitionBatch) -> bool:
+    def insert(self, task: str, batch: TransitionBatch, key: str | None = None) -> bool:
         """Store ``batch`` in ``task``'s table (validated first), append it to the on-disk log.
 
-        Returns the table's back-pressure flag (:meth:`Table.inserts_ahead`); the batch is stored either way.
+        A batch with an idempotency ``key`` (``actor_id:seq``) already stored is acknowledged and not stored
+        again (counted in ``duplicates``); keys are persisted with the batch, so this survives a restart.
+        Returns the back-pressure flag (:meth:`Table.inserts_ahead`); a new batch is stored either way.
         """
         table = self._table(task)
+        if key is not None and self.keys.seen(key):
+            self.duplicates += 1
+            return table.inserts_ahead()
         table.insert(batch)
+        if key is not None:
+            self.keys.add(key)
         if self.log is not None:
-            self.log.append(task, batch)
+            self.log.append(task, batch, key)
             self.log.prune({(t, s): self.cfg.capacity_of(s) for t in self.tables for s in SOURCES})
         return table.inserts_ahead()
 
@@ -87,6 +132,7 @@ class ReplayShard:
                 "sampled": dict(t.stats.sampled),
                 "actor_versions": dict(t.stats.actor_versions),
                 "corrupt_records": self.log.corrupt_records if self.log else 0,
+                "duplicates": self.duplicates,
             }
             for task, t in self.tables.items()
         }
