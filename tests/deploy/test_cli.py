@@ -1,0 +1,97 @@
+"""The ``tether`` command line as a user runs it: config errors, a short run, eval, corrupt checkpoints."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from deploy.config_loader import ConfigError, load_config
+
+TETHER = [sys.executable, "-m", "deploy.cli"]
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _tether(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([*TETHER, *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+
+
+@pytest.mark.parametrize(
+    ("content", "overrides", "message"),
+    [
+        ("agent: {taux: 0.1}\n", [], "agent.taux: unknown key"),
+        ("agent: {tau: fast}\n", [], "agent.tau: Input should be a valid number"),
+        ("replay: {capacity: -5}\n", [], "replay.capacity: Input should be greater than or equal to 1"),
+        ("env: {id: Pendulum-v1}\n", ["actors.num_actors=lots"], "actors.num_actors"),
+        ("env: [1, 2\n", [], "not valid YAML"),
+        ("", ["agent"], "expected KEY=VALUE"),
+    ],
+)
+def test_config_errors_name_the_field(tmp_path, content, overrides, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(content)
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(")) as err:
+        load_config(path, overrides)
+    assert "\n" not in str(err.value)
+
+
+def test_set_overrides_any_field_and_configs_resolve_by_name():
+    cfg = load_config(
+        "pendulum", ["env.id=Pendulum-v1", "agent.tau=0.02", "replay.source_fractions={real: 0.5}"]
+    )
+    assert cfg.agent.tau == 0.02 and cfg.replay.source_fractions == {"real": 0.5}
+    for name in ("laptop", "pendulum", "mav_string_climb", "multitask"):
+        assert load_config(name).all_tasks()
+
+
+def test_cli_refuses_bad_config_before_starting(tmp_path):
+    out = _tether("train", "--config", str(tmp_path / "missing.yaml"), "--run-dir", str(tmp_path / "r"))
+    assert out.returncode == 2
+    assert (
+        out.stderr.strip().splitlines()[-1]
+        == f"tether: error: config file not found: {tmp_path / 'missing.yaml'}"
+    )
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.ray
+@pytest.mark.slow
+def test_short_train_then_eval_json_and_corrupt_checkpoint(tmp_path):
+    run_dir = tmp_path / "run"
+    out = _tether(
+        "train",
+        "--config",
+        "pendulum",
+        "--run-dir",
+        str(run_dir),
+        "--max-env-steps",
+        "1500",
+        "--set",
+        "run.progress_bar=false",
+        "--set",
+        "replay.min_size=500",
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert (run_dir / "checkpoint" / "meta.json").is_file() and (run_dir / "metrics.jsonl").is_file()
+
+    ev = _tether(
+        "eval", "--checkpoint", str(run_dir / "checkpoint"), "--episodes", "3", "--seed", "1", "--json"
+    )
+    assert ev.returncode == 0, ev.stderr[-3000:]
+    result = json.loads(ev.stdout.strip().splitlines()[-1])
+    assert set(result) == {"env_id", "episodes", "mean_return", "std_return"}
+    assert result["env_id"] == "Pendulum-v1" and result["episodes"] == 3
+    assert -2000 < result["mean_return"] < 0
+    again = _tether(
+        "eval", "--checkpoint", str(run_dir / "checkpoint"), "--episodes", "3", "--seed", "1", "--json"
+    )
+    assert json.loads(again.stdout.strip().splitlines()[-1]) == result  # deterministic policy, same seed
+
+    pt = run_dir / "checkpoint" / "Pendulum-v1.pt"
+    pt.write_bytes(pt.read_bytes()[:100])
+    bad = _tether("eval", "--checkpoint", str(run_dir / "checkpoint"), "--json")
+    assert bad.returncode == 2
+    assert "Pendulum-v1.pt: cannot load checkpoint tensors" in bad.stderr
