@@ -113,6 +113,23 @@ class RolloutLogger:
             self._log(rows, StepView(obs, action, reward, done, info), version)
         self._advance(done, reward)
 
+    def log_single(
+        self,
+        obs: NDArray[np.floating],
+        action: NDArray[np.floating],
+        reward: float,
+        terminated: bool,
+        truncated: bool,
+        info: dict[str, Any],
+        version: int,
+    ) -> None:
+        """One step of a single (non-vector) env such as the rig's ``RigEnv``, as a batch of one."""
+        batch_info = {key: np.asarray(value)[None] for key, value in info.items()}
+        self(
+            np.asarray(obs)[None], np.asarray(action)[None], np.array([reward]),
+            np.array([terminated]), np.array([truncated]), batch_info, version,
+        )  # fmt: skip
+
     def _log(self, rows: list[int], view: StepView, version: int) -> None:
         rec = self.rec
         try:

@@ -34,7 +34,14 @@ def test_mav_actor_logs_the_3d_scene_and_series(tmp_path: Path) -> None:
     rows, cols = rows_by_entity(rrd), columns_by_entity(rrd)
     base = "/actors/mav-sim-0/env-1"
     assert not any("/env-0" in e for e in cols)  # env 0 is not selected
-    for name in ("mav/body", "mav/string", "mav/trail", "mav/body/thrust", "series/ppm_us", "series/altitude_m"):
+    for name in (
+        "mav/body",
+        "mav/string",
+        "mav/trail",
+        "mav/body/thrust",
+        "series/ppm_us",
+        "series/altitude_m",
+    ):
         assert rows[f"{base}/{name}"] == STEPS, name
     assert "Transform3D:translation" in cols[f"{base}/mav/body"]
     assert "Arrows3D:vectors" in cols[f"{base}/mav/body/thrust"]
@@ -75,7 +82,13 @@ def snapshot(updates: int) -> dict:
         "mean_q": 1.5,
         "td_error": 0.2,
     }
-    return {"env_steps": 10, "updates": updates, "env_steps_per_s": 50.0, "updates_per_s": 40.0, "tasks": {"mav": task}}
+    return {
+        "env_steps": 10,
+        "updates": updates,
+        "env_steps_per_s": 50.0,
+        "updates_per_s": 40.0,
+        "tasks": {"mav": task},
+    }
 
 
 def test_learner_logs_health_and_the_blueprint(tmp_path: Path) -> None:
@@ -104,7 +117,9 @@ rollout("Pendulum-v1", "child-sim-0", RerunConfig.model_validate_json(sys.argv[1
 
 def test_two_processes_share_one_recording(tmp_path: Path) -> None:
     cfg = save_cfg(tmp_path)
-    subprocess.run([sys.executable, "-c", CHILD, cfg.model_dump_json()], check=True, cwd=Path.cwd(), timeout=60)
+    subprocess.run(
+        [sys.executable, "-c", CHILD, cfg.model_dump_json()], check=True, cwd=Path.cwd(), timeout=60
+    )
     logger = LearnerLogger(cfg, None)
     logger.log_snapshot(snapshot(1))
     logger.close()

@@ -1,0 +1,82 @@
+"""Cost of rollout logging: the same ActingLoop run with logging off, at the defaults, and on every episode.
+
+``python -m actors.rerun_log.bench [--quick]`` prints one table. Each run covers two full
+``every_k_episodes`` cycles of env 0, so the default subsampling is measured as it averages out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+
+import numpy as np
+import torch
+
+from actors.chunker import TransitionChunker
+from actors.loop import ActingLoop
+from actors.noise import ActionNoise, NoiseConfig
+from actors.policy import LocalPolicy
+from actors.rerun_log.config import RerunConfig
+from actors.rerun_log.logger import RolloutLogger
+from envs.factory import make_vector_env
+
+ENVS = {"tether/MAV-StringClimb-v0": 150, "tether/Ship-Docking-v0": 600, "Pendulum-v1": 200}  # episode steps
+
+
+def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None) -> float:
+    """Env steps per second of ``steps`` loop steps, logging with ``cfg`` (``None``: no logger)."""
+    env = make_vector_env(env_id, num_envs)
+    obs_dim, act_dim = env.single_observation_space.shape[0], env.single_action_space.shape[0]
+    rng = np.random.default_rng(0)
+    logger = None if cfg is None else RolloutLogger.for_env(cfg, "bench", env)
+    loop = ActingLoop(
+        env,
+        LocalPolicy(obs_dim, act_dim, (256, 256)),
+        ActionNoise(NoiseConfig(kind="gaussian", sigma=0.1), num_envs, act_dim, rng),
+        TransitionChunker(num_envs, obs_dim, act_dim, gamma=0.99, n_step=1, chunk_size=64, source="sim",
+                          actor_id="bench"),
+        warmup_steps=0,
+        rng=rng,
+        logger=logger,
+    )  # fmt: skip
+    loop.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        loop.step()
+    elapsed = time.perf_counter() - start
+    if logger is not None:
+        logger.close()
+    return steps * num_envs / elapsed
+
+
+def _cost(off: float, on: float) -> str:
+    return f"{on:,.0f} ({100 * (off / on - 1):+.1f} % time)"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Print the table: env, steps/s off, at the defaults and logging every episode, with overheads."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="one every_k cycle instead of two")
+    parser.add_argument("--envs-per-actor", type=int, default=8)
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    defaults = RerunConfig()
+    cycles = 1 if args.quick else 2
+    print(
+        f"| env | loop steps | off (env steps/s) | defaults (k={defaults.every_k_episodes}) | every episode |"
+    )
+    print("| --- | --- | --- | --- | --- |")
+    with tempfile.TemporaryDirectory() as tmp:
+        for env_id, episode_steps in ENVS.items():
+            steps = cycles * defaults.every_k_episodes * episode_steps
+            n = args.envs_per_actor
+            cfg = RerunConfig(recording_id="bench", rrd_dir=tmp)
+            off = steps_per_s(env_id, n, steps, None)
+            on = steps_per_s(env_id, n, steps, cfg)
+            every = steps_per_s(env_id, n, steps, cfg.model_copy(update={"every_k_episodes": 1}))
+            print(f"| {env_id} | {steps} | {off:,.0f} | {_cost(off, on)} | {_cost(off, every)} |")
+
+
+if __name__ == "__main__":
+    main()
