@@ -9,7 +9,9 @@ from actors.chunker import TransitionChunker
 
 
 def _chunker(n: int, num_envs: int = 2, chunk: int = 1) -> TransitionChunker:
-    return TransitionChunker(num_envs, 1, 1, gamma=0.5, n_step=n, chunk_size=chunk, source="sim", actor_id="a")
+    return TransitionChunker(
+        num_envs, 1, 1, gamma=0.5, n_step=n, chunk_size=chunk, source="sim", actor_id="a"
+    )
 
 
 def _step(c: TransitionChunker, t: int, term=(False, False), trunc=(False, False)):

@@ -7,8 +7,16 @@ import numpy as np
 from learner.batch import TransitionBatch
 
 
-def make_batch(n: int, *, start: int = 0, source: str = "sim", actor_id: str = "a0", obs_dim: int = 3,
-               act_dim: int = 2, version: int = 1) -> TransitionBatch:
+def make_batch(
+    n: int,
+    *,
+    start: int = 0,
+    source: str = "sim",
+    actor_id: str = "a0",
+    obs_dim: int = 3,
+    act_dim: int = 2,
+    version: int = 1,
+) -> TransitionBatch:
     """``n`` transitions whose reward equals a running id ``start .. start + n - 1`` (to track rows)."""
     ids = np.arange(start, start + n, dtype=np.float32)
     return TransitionBatch(

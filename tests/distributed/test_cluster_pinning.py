@@ -17,8 +17,9 @@ SCRIPT = textwrap.dedent(
     import json, ray
     from ray.cluster_utils import Cluster
 
-    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "object_store_memory": 100 * 2**20})
-    rig = cluster.add_node(num_cpus=1, resources={"rig": 1}, object_store_memory=100 * 2**20)
+    store = 100 * 2**20
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "object_store_memory": store})
+    rig = cluster.add_node(num_cpus=1, resources={"rig": 1}, object_store_memory=store)
     cluster.wait_for_nodes()
     ray.init(address=cluster.address)
 
@@ -40,7 +41,9 @@ SCRIPT = textwrap.dedent(
 
 
 def test_actor_is_pinned_to_the_node_with_the_rig_resource(tmp_path):
-    out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=240, cwd=tmp_path)
+    out = subprocess.run(
+        [sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=240, cwd=tmp_path
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     result = json.loads(out.stdout.strip().splitlines()[-1])
     assert result["nodes"] == 2

@@ -16,8 +16,6 @@ pytestmark = pytest.mark.ray
 SPECS = {"mav": (3, 2)}
 
 
-
-
 def test_killed_shard_restarts_with_its_data(ray_local, tmp_path):
     ray = ray_local
     cfg = ReplayConfig(min_size=1, persist_interval_s=0.1)

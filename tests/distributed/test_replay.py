@@ -137,6 +137,8 @@ def test_unknown_source_in_config_is_named():
 def test_memory_of_a_million_mav_transitions_is_near_raw_bytes():
     t = Table(23, 4, ReplayConfig(capacity=1_000_000))
     t.insert(make_batch(1, obs_dim=23, act_dim=4))
-    raw = 1_000_000 * (23 * 4 * 2 + 4 * 4 + 4 + 1 + 4 + 8)  # obs, next_obs, action, reward, done, discount, version
+    raw = 1_000_000 * (
+        23 * 4 * 2 + 4 * 4 + 4 + 1 + 4 + 8
+    )  # obs, next_obs, action, reward, done, discount, version
     held = sum(r.nbytes() for r in t.rings.values())
     assert held <= 1.25 * raw

@@ -27,8 +27,15 @@ def _await(predicate, timeout_s: float, what: str) -> None:
 
 def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     ray = ray_local
-    overrides = [f"env.id={ENV}", "run.max_env_steps=12000", "run.eval_every_s=6", "run.progress_bar=false",
-                 "run.status_every_s=1", "run.checkpoint_every_s=5", "replay.persist_interval_s=0.5"]
+    overrides = [
+        f"env.id={ENV}",
+        "run.max_env_steps=12000",
+        "run.eval_every_s=6",
+        "run.progress_bar=false",
+        "run.status_every_s=1",
+        "run.checkpoint_every_s=5",
+        "replay.persist_interval_s=0.5",
+    ]
     trainer = Trainer(load_config("pendulum", overrides), tmp_path)
     result: dict = {}
     thread = threading.Thread(target=lambda: result.update(trainer.run()))
