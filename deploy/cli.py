@@ -13,6 +13,7 @@ from pathlib import Path
 
 from actors.rerun_log.viewer import cli_overrides, view_command
 from deploy.config_loader import ConfigError, load_config, override_config
+from deploy.rig_cli import add_rig_commands
 from learner.checkpoint import CheckpointError
 
 
@@ -121,6 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--task", help="which task of a multi-task checkpoint (default: the first)")
     e.add_argument("--json", action="store_true")
     e.set_defaults(func=_eval)
+    add_rig_commands(sub)
     b = sub.add_parser("bench", help="benchmarks that print their figures")
     b.add_argument("what", choices=["core"])
     b.add_argument("--json", action="store_true")
