@@ -26,7 +26,12 @@ class LocalPolicy:
             return self.net(torch.as_tensor(np.asarray(obs, np.float32))).numpy()
 
     def load(self, weights: PolicyWeights) -> None:
-        """Install newer weights; raises ``FloatingPointError`` (and keeps the old ones) if not finite."""
+        """Install newer weights; non-finite (``FloatingPointError``) or ill-fitting (``ValueError``) weights
+        are refused and the old ones kept."""
         weights.check_finite()
+        own = self.net.state_dict()
+        shapes = {k: tuple(np.shape(v)) for k, v in weights.params.items()}
+        if shapes != {k: tuple(v.shape) for k, v in own.items()}:
+            raise ValueError(f"weights v{weights.version} do not fit this policy's layers: {shapes}")
         self.net.load_state_dict({k: torch.from_numpy(np.array(v)) for k, v in weights.params.items()})
         self.version = weights.version

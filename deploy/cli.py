@@ -57,6 +57,8 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _eval(args: argparse.Namespace) -> int:
+    if args.suite or args.scenarios:
+        return _eval_scenarios(args)
     import numpy as np
 
     from deploy.evaluate_checkpoint import evaluate_checkpoint
@@ -75,6 +77,31 @@ def _eval(args: argparse.Namespace) -> int:
     else:
         m, sd = out["mean_return"], out["std_return"]
         print(f"{env_id}: mean return {m:.2f} +- {sd:.2f} ({len(returns)} episodes)")
+    return 0
+
+
+def _eval_scenarios(args: argparse.Namespace) -> int:
+    from deploy.evaluate_checkpoint import load_policy
+    from deploy.ship_eval import plot_scenario, run_scenarios
+    from envs.ship.scenarios import load_scenarios, suite
+
+    scenarios = suite(args.suite) if args.suite else load_scenarios(args.scenarios)
+    policy, cfg, name = load_policy(Path(args.checkpoint), args.task)
+    tc = next(t for t in cfg.all_tasks() if t.task_name == name)
+    results, paths = run_scenarios(tc.env.id, tc.env.kwargs, policy, scenarios)
+    if args.out:
+        for s, r, p in zip(scenarios, results, paths, strict=True):
+            plot_scenario(p, s, r, Path(args.out))
+    if args.json:
+        print(json.dumps([r.as_dict() for r in results]))
+        return 0
+    for r in results:
+        ttt = "-" if r.time_to_target_s is None else f"{r.time_to_target_s:.0f} s"
+        print(
+            f"{r.name:24s} {'success' if r.success else 'miss':8s} min {r.min_distance_m:7.1f} m  "
+            f"final {r.final_distance_m:7.1f} m  to target {ttt:>7s}  contact {r.contact}"
+        )
+    print(f"{sum(r.success for r in results)}/{len(results)} succeeded")
     return 0
 
 
@@ -121,6 +148,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--seed", type=int, default=0)
     e.add_argument("--task", help="which task of a multi-task checkpoint (default: the first)")
     e.add_argument("--json", action="store_true")
+    e.add_argument("--suite", help="ship: a named scenario suite, e.g. ship-seed")
+    e.add_argument("--scenarios", help="ship: a YAML/JSON scenario file (schema in the README)")
+    e.add_argument("--out", help="ship: write one trajectory PNG per scenario here")
     e.set_defaults(func=_eval)
     add_rig_commands(sub)
     b = sub.add_parser("bench", help="benchmarks that print their figures")
@@ -137,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, CheckpointError, FileNotFoundError) as e:
+    except (ConfigError, CheckpointError, FileNotFoundError, ValueError) as e:
         print(f"tether: error: {e}", file=sys.stderr)
         return 2
 

@@ -1,0 +1,104 @@
+"""``tether eval --suite/--scenarios``: run a ship policy through named scenarios, report and plot them."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from actors.loop import to_env_action
+from actors.policy import LocalPolicy
+from envs.factory import make_vector_env
+from envs.ship.scenarios import Scenario
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """What ``--json`` prints per scenario."""
+
+    name: str
+    success: bool
+    min_distance_m: float
+    final_distance_m: float
+    time_to_target_s: float | None
+    contact: bool
+
+    def as_dict(self) -> dict[str, object]:
+        """A JSON-ready dict."""
+        return asdict(self)
+
+
+def run_scenarios(
+    env_id: str, env_kwargs: dict, policy: LocalPolicy, scenarios: list[Scenario]
+) -> tuple[list[ScenarioResult], list[np.ndarray]]:
+    """Fly every scenario at once (one copy each) with the deterministic policy.
+
+    Returns the results and each scenario's path (``(T, 2)`` north/east positions in m).
+    """
+    env = make_vector_env(env_id, len(scenarios), **env_kwargs)
+    task = env.task
+    period = task.config.ship.control_period_s
+    limits = np.array([round(s.max_time_s / period) for s in scenarios])
+    radius = task.config.goal.success_radius_m
+    low, high = env.single_action_space.low, env.single_action_space.high
+    obs, _ = env.reset(seed=0, options={"scenario": scenarios})
+    n = len(scenarios)
+    alive, contact = np.ones(n, bool), np.zeros(n, bool)
+    min_d, final_d = np.full(n, np.inf), np.full(n, np.inf)
+    reached = np.full(n, np.nan)
+    paths = [[task.x[i, 3:5].copy()] for i in range(n)]
+    for step in range(1, int(limits.max()) + 1):
+        obs, _, terminated, _, info = env.step(to_env_action(policy.act(obs), low, high))
+        d = np.asarray(info["distance_m"])
+        min_d = np.where(alive, np.minimum(min_d, d), min_d)
+        final_d = np.where(alive, d, final_d)
+        reached = np.where(alive & np.isnan(reached) & (d < radius), step * period, reached)
+        contact |= alive & np.asarray(info.get("contact", np.zeros(n, bool)))
+        for i in np.flatnonzero(alive & ~terminated):
+            paths[i].append(task.x[i, 3:5].copy())
+        alive &= ~terminated & (step < limits)
+        if not alive.any():
+            break
+    env.close()
+    results = [
+        ScenarioResult(
+            name=s.name,
+            success=bool(min_d[i] < radius),
+            min_distance_m=float(min_d[i]),
+            final_distance_m=float(final_d[i]),
+            time_to_target_s=None if np.isnan(reached[i]) else float(reached[i]),
+            contact=bool(contact[i]),
+        )
+        for i, s in enumerate(scenarios)
+    ]
+    return results, [np.array(p) for p in paths]
+
+
+def plot_scenario(path: np.ndarray, scenario: Scenario, result: ScenarioResult, out: Path) -> Path:
+    """Write a PNG of one trajectory (east to the right, north up), its target and docks."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 5))
+    ax.plot(path[:, 1], path[:, 0], lw=1.5, label="ship")
+    ax.plot(scenario.start.y, scenario.start.x, "go", label="start")
+    ax.add_patch(plt.Circle((scenario.target.y, scenario.target.x), 100.0, color="r", alpha=0.3))
+    ax.plot(scenario.target.y, scenario.target.x, "r*", ms=12, label="target")
+    for x1, y1, x2, y2 in scenario.obstacles:
+        ax.plot([y1, y2], [x1, x2], "k-", lw=3)
+    verdict = "success" if result.success else "miss"
+    ax.set(
+        xlabel="east y [m]",
+        ylabel="north x [m]",
+        aspect="equal",
+        title=f"{scenario.name}: {verdict}, min {result.min_distance_m:.0f} m",
+    )
+    ax.legend(loc="best", fontsize=8)
+    out.mkdir(parents=True, exist_ok=True)
+    file = out / f"{scenario.name}.png"
+    fig.savefig(file, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return file
