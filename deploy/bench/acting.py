@@ -1,0 +1,87 @@
+"""Figure 3: env steps/s of 1 and 2 sim actors on Ray vs the same acting loop in-process."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import ray
+
+from deploy.bench.common import pendulum_config
+from distributed.config import TaskConfig
+from distributed.shard import ReplayShard
+from distributed.sim_actor import RemoteSimActor, SimActor
+from distributed.weights import WeightStore
+from envs.factory import make_vector_env
+
+SHIP = "tether/Ship-PathPlanning-v0"
+
+
+@dataclass(frozen=True)
+class ActingSizes:
+    """How long the acting figure runs each configuration."""
+
+    seconds: float
+    envs: tuple[tuple[str, int], ...] = (("Pendulum-v1", 2),)  # (env id, envs per actor)
+
+
+def _task(env_id: str, envs_per_actor: int) -> TaskConfig:
+    """The Pendulum config's task on ``env_id``; no warm-up, so every step runs the policy."""
+    cfg = pendulum_config(
+        f"env.id={env_id}", f"actors.envs_per_actor={envs_per_actor}", "actors.warmup_steps=0"
+    )
+    return cfg.all_tasks()[0]
+
+
+def _shard_args(task: TaskConfig) -> tuple[dict[str, tuple[int, int]], Any]:
+    env = make_vector_env(task.env.id, 1, **task.env.kwargs)
+    dims = env.single_observation_space.shape[0], env.single_action_space.shape[0]
+    env.close()
+    rc = pendulum_config("replay.samples_per_insert=null", "replay.persist=false").replay
+    return {task.task_name: dims}, rc
+
+
+def local_steps_per_s(task: TaskConfig, seconds: float) -> float:
+    """The acting loop and its replay inserts in this process (the one-process baseline)."""
+    shard = ReplayShard(*_shard_args(task))
+    loop = SimActor(task, "local-0", shard=None, store=None, seed=0).loop
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        for batch in loop.step():
+            shard.insert(task.task_name, batch)
+    return loop.env_steps / (time.perf_counter() - t0)
+
+
+def ray_steps_per_s(task: TaskConfig, num_actors: int, seconds: float) -> float:
+    """Total env steps/s of ``num_actors`` sim actors inserting into one Ray replay shard."""
+    shard = ray.remote(ReplayShard).options(num_cpus=0).remote(*_shard_args(task))
+    store = ray.remote(WeightStore).options(num_cpus=0).remote()
+    actors = [
+        RemoteSimActor.options(num_cpus=task.actors.cpus_per_actor).remote(
+            task, f"bench-{i}", shard, store, seed=i
+        )
+        for i in range(num_actors)
+    ]
+    try:
+        ray.get([a.status.remote() for a in actors])  # constructed (env made, torch imported)
+        t0 = time.perf_counter()
+        steps = ray.get([a.run.remote(max_seconds=seconds) for a in actors])
+        return sum(steps) / (time.perf_counter() - t0)
+    finally:
+        for handle in (*actors, shard, store):
+            ray.kill(handle)
+
+
+def acting(s: ActingSizes) -> dict[str, Any]:
+    """Env steps/s per env: in-process, 1 Ray sim actor, 2 Ray sim actors."""
+    out: dict[str, Any] = {}
+    for env_id, n in s.envs:
+        task = _task(env_id, n)
+        out[env_id] = {
+            "envs_per_actor": n,
+            "local_per_s": local_steps_per_s(task, s.seconds),
+            "ray_1_actor_per_s": ray_steps_per_s(task, 1, s.seconds),
+            "ray_2_actors_per_s": ray_steps_per_s(task, 2, s.seconds),
+        }
+    return out

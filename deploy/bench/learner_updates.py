@@ -1,0 +1,94 @@
+"""Figure 2: learner updates/s sampling a Ray replay shard (as ``distributed/run.py`` does) vs in-process."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import ray
+import torch
+
+from deploy.bench.common import TASK, pendulum_config, ratio_row, synthetic_batch
+from distributed.replay_client import ReplayClient
+from distributed.shard import ReplayShard
+from learner.batch import SampleBatch
+from learner.ddpg import DDPGLearner
+
+LEARNER_GOAL = 0.9
+PENDULUM_DIMS = (3, 1)
+
+
+@dataclass(frozen=True)
+class LearnerSizes:
+    """How much work the learner figure does."""
+
+    updates: int
+    rounds: int = 1  # alternate in-process / remote this many times and keep the best of each
+    rows: int = 10_000
+    warmup_updates: int = 10
+
+
+def _updates_per_s(
+    next_batch: Callable[[], SampleBatch | None], learner: DDPGLearner, s: LearnerSizes
+) -> float:
+    def run(n: int) -> float:
+        t0 = time.perf_counter()
+        done = 0
+        while done < n:
+            batch = next_batch()
+            if batch is not None:
+                learner.update(batch)
+                done += 1
+        return n / (time.perf_counter() - t0)
+
+    run(s.warmup_updates)
+    return run(s.updates)
+
+
+def _remote_sampler(client: ReplayClient, batch_size: int) -> Callable[[], SampleBatch | None]:
+    """``Trainer._learn``'s pattern: collect the prefetched request, send the next one at once."""
+    pending = [client.request(TASK, batch_size)]
+
+    def next_batch() -> SampleBatch | None:
+        batch = client.collect(pending[0])
+        pending[0] = client.request(TASK, batch_size)
+        return batch
+
+    return next_batch
+
+
+def learner_updates(s: LearnerSizes) -> dict[str, Any]:
+    """Updates/s of the Pendulum config's learner, replay remote (1 shard, prefetch 1) vs in-process."""
+    cfg = pendulum_config("replay.samples_per_insert=null", "replay.persist=false", "replay.min_size=1")
+    agent, rc = cfg.agent, cfg.replay
+    torch.set_num_threads(cfg.learner.torch_threads)
+    data = synthetic_batch(s.rows, *PENDULUM_DIMS)
+    specs = {TASK: PENDULUM_DIMS}
+    local = ReplayShard(specs, rc)
+    local.insert(TASK, data)
+    remote = ray.remote(ReplayShard).options(num_cpus=0).remote(specs, rc)
+    ray.get(remote.insert.remote(TASK, data))
+    client = ReplayClient([remote], cfg.run.call_timeout_s)
+    client.refresh()
+    learner = DDPGLearner(*PENDULUM_DIMS, agent)
+    best_local = best_remote = 0.0
+    try:
+        for _ in range(s.rounds):
+            best_local = max(
+                best_local, _updates_per_s(lambda: local.sample(TASK, agent.batch_size), learner, s)
+            )
+            best_remote = max(
+                best_remote, _updates_per_s(_remote_sampler(client, agent.batch_size), learner, s)
+            )
+    finally:
+        ray.kill(remote)
+    return {
+        "batch": agent.batch_size,
+        "hidden": list(agent.actor_hidden),
+        "torch_threads": cfg.learner.torch_threads,
+        "updates_ray_per_s": best_remote,
+        "updates_local_per_s": best_local,
+        **ratio_row(best_remote, best_local, LEARNER_GOAL),
+    }

@@ -1,0 +1,107 @@
+"""The printed table of ``tether bench core``: one row per figure, ours next to its baseline."""
+
+from __future__ import annotations
+
+from typing import Any
+
+COLUMNS = ("figure", "Ray / tether", "in-process / SB3", "ratio", "goal", "met")
+
+
+def _n(x: float) -> str:
+    return f"{x:,.0f}"
+
+
+def _goal(section: dict[str, Any], prefix: str = "", sign: str = ">=") -> tuple[str, str]:
+    return f"{sign}{section[prefix + 'goal']}x", "yes" if section[prefix + "goal_met"] else "NO"
+
+
+def _replay_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
+    return [
+        (
+            f"replay insert rows/s ({r['insert_chunk']}-row calls, {r['calls_in_flight']} in flight)",
+            _n(r["insert_ray_per_s"]),
+            _n(r["insert_local_per_s"]),
+            f"{r['insert_ratio']:.2f}x",
+            "-",
+            "-",
+        ),
+        (
+            f"replay sample rows/s ({r['sample_batch']}-row calls, {r['calls_in_flight']} in flight)",
+            _n(r["sample_ray_per_s"]),
+            _n(r["sample_local_per_s"]),
+            f"{r['sample_ratio']:.2f}x",
+            *_goal(r, "sample_"),
+        ),
+        ("  Ray round trip floor, ms/call (pipelined ping)", f"{r['call_floor_ms']:.2f}", "", "", "", ""),
+    ]
+
+
+def _learner_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
+    hidden = "-".join(map(str, r["hidden"]))
+    return [
+        (
+            f"learner updates/s ({hidden}, batch {r['batch']}, 1 shard, prefetch 1)",
+            _n(r["updates_ray_per_s"]),
+            _n(r["updates_local_per_s"]),
+            f"{r['ratio']:.2f}x",
+            *_goal(r),
+        )
+    ]
+
+
+def _acting_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
+    rows = []
+    for env_id, e in r.items():
+        for k, key in ((1, "ray_1_actor_per_s"), (2, "ray_2_actors_per_s")):
+            label = f"env steps/s {env_id} ({e['envs_per_actor']} envs/actor), {k} sim actor{'s' * (k > 1)}"
+            ratio = e[key] / e["local_per_s"]
+            rows.append((label, _n(e[key]), _n(e["local_per_s"]), f"{ratio:.2f}x", "-", "-"))
+    return rows
+
+
+def _memory_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
+    mb = 1e6
+    label = f"replay memory, {r['rows']:,} MAV rows, MB (ring / RSS growth vs raw)"
+    ours = f"{r['ring_bytes'] / mb:.1f} / {r['rss_growth_bytes'] / mb:.1f}"
+    ratio = f"{r['ring_ratio']:.2f}x / {r['rss_ratio']:.2f}x"
+    return [(label, ours, f"raw {r['raw_bytes'] / mb:.1f}", ratio, *_goal(r, sign="<="))]
+
+
+def _learning_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
+    if "skipped" in r:
+        return [("Pendulum wall-clock to eval >= -200", "skipped", r["skipped"], "", "", "")]
+
+    def cell(side: dict[str, Any]) -> str:
+        if not side["reached"]:
+            best = side["best_eval_return"]
+            return (
+                f"not reached in {r['cap_s']:.0f} s (best {best:.0f})" if best is not None else "not reached"
+            )
+        return f"{side['wall_s']:.0f} s ({side['env_steps']:,} steps)"
+
+    ratio = "-" if r["ratio"] is None else f"{'<=' if r['ratio_is_upper_bound'] else ''}{r['ratio']:.2f}x"
+    every = f"{r['eval_episodes']} eps every {r['eval_every_s']:.0f} s"
+    label = f"Pendulum wall-clock to eval >= {r['threshold']:.0f} ({every})"
+    return [(label, cell(r["tether"]), cell(r["sb3"]), ratio, *_goal(r, sign="<="))]
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """The whole result as an aligned text table under a one-line header about the machine."""
+    m = result["machine"]
+    header = (
+        f"tether bench core{' --quick' if m['quick'] else ''}: {m['cpus']} CPU cores shared with other "
+        f"processes (load average {m['load_avg']:.1f} at start), torch {m['torch']}, ray {m['ray']}"
+    )
+    rows = [
+        *_replay_rows(result["replay"]),
+        *_learner_rows(result["learner"]),
+        *_acting_rows(result["acting"]),
+        *_memory_rows(result["memory"]),
+        *_learning_rows(result["pendulum"]),
+    ]
+    widths = [max(len(row[i]) for row in (COLUMNS, *rows)) for i in range(len(COLUMNS))]
+    lines = [header, ""]
+    for row in (COLUMNS, tuple("-" * w for w in widths), *rows):
+        cells = [row[0].ljust(widths[0]), *(c.rjust(w) for c, w in zip(row[1:], widths[1:], strict=True))]
+        lines.append("  ".join(cells))
+    return "\n".join(lines)
