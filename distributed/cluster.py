@@ -12,10 +12,11 @@ from distributed.config import ClusterConfig
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 
 
-def start_ray(cfg: ClusterConfig) -> None:
+def start_ray(cfg: ClusterConfig, resources: dict[str, float] | None = None) -> None:
     """``ray.init`` for a run; token authentication stays on (see the README on how nodes get the token).
 
-    Without an address a private local Ray starts (``address="local"``), sized by ``num_cpus``. With
+    Without an address a private local Ray starts (``address="local"``), sized by ``num_cpus`` and offering
+    the custom ``resources`` (``rig: 1`` for an emulated rig); a cluster's nodes declare their own. With
     ``auto`` or ``HOST:PORT`` the driver joins that cluster and ships this project as the working dir.
     """
     if ray.is_initialized():
@@ -24,6 +25,7 @@ def start_ray(cfg: ClusterConfig) -> None:
         ray.init(
             address="local",
             num_cpus=cfg.num_cpus,
+            resources=resources,
             include_dashboard=False,
             object_store_memory=cfg.object_store_mb * 1024**2,
             namespace=cfg.namespace,

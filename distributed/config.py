@@ -9,6 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from actors.noise import NoiseConfig
 from actors.rerun_log.config import RerunConfig
 from distributed.replay_config import ReplayConfig
+from distributed.rig_config import RigConfig
 from learner.config import AgentConfig
 
 
@@ -98,6 +99,7 @@ class ExperimentConfig(_Strict):
     run: RunConfig = RunConfig()
     cluster: ClusterConfig = ClusterConfig()
     rerun: RerunConfig = RerunConfig()
+    rig: RigConfig | None = None
 
     @model_validator(mode="after")
     def _unique_names(self) -> ExperimentConfig:

@@ -26,6 +26,8 @@ from distributed.config import ExperimentConfig, TaskConfig
 from distributed.evaluation import evaluate_remote
 from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
+from distributed.rig_actor import RigHandle
+from distributed.rig_config import local_resources
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
@@ -98,7 +100,7 @@ class Trainer:
     # --- wiring -------------------------------------------------------------------------------------
 
     def _start(self) -> None:
-        start_ray(self.cfg.cluster)
+        start_ray(self.cfg.cluster, local_resources(self.cfg.rig))
         self.rerun_cfg = resolve(self.cfg.rerun, self.run_dir)
         self.rerun = LearnerLogger(self.rerun_cfg, run_blueprint(self.cfg))
         log.info(how_to_open(self.cfg.rerun, self.rerun_cfg, self.run_dir))
@@ -121,6 +123,7 @@ class Trainer:
             for i in range(task.cfg.actors.num_actors):
                 task.actors.append(self._make_actor(task, i))
                 task.runs[i] = task.actors[i].run.remote()
+        self.rig = RigHandle.launch(self.cfg, self.shards[0], self.store)  # None without cfg.rig
 
     def _make_actor(self, task: _Task, i: int) -> Any:
         seed = self.cfg.run.seed * 10_007 + 97 * i + 7919 * task.restarts + int(self.elapsed_before)
@@ -255,6 +258,7 @@ class Trainer:
             "env_steps_per_s": steps_rate,
             "updates_per_s": upd_rate,
             "tasks": tasks,
+            **({"rig": self.rig.poll()} if self.rig is not None else {}),
         }
 
     def run(self) -> dict[str, Any]:
@@ -317,6 +321,8 @@ class Trainer:
                 a.stop.remote()
         refs = [r for t in self.tasks.values() for r in t.runs.values()]
         ray.wait(refs, num_returns=len(refs), timeout=self.cfg.run.call_timeout_s)
+        if self.rig is not None:  # e-stop, then deliver its spool before the final checkpoint
+            self.rig.stop(self.cfg.run.call_timeout_s)
         self.replay.refresh()
         self._checkpoint(self.run_dir / "checkpoint", now)
         ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)

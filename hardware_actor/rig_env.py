@@ -30,6 +30,10 @@ def cli_confirm() -> bool:
     return input("MAV hanging still, motors idle. Start the next episode? [y/N] ").strip().lower() == "y"
 
 
+class RigStopped(RuntimeError):
+    """The e-stop was raised while waiting for the next episode to start."""
+
+
 class RigEnv(gym.Env):
     """One real MAV. ``confirm`` gates each episode unless ``auto_reset`` (wait until it hangs still)."""
 
@@ -95,6 +99,8 @@ class RigEnv(gym.Env):
         still_since = None
         while True:
             self._idle()
+            if self.estop():
+                raise RigStopped("e-stop while waiting for the next episode")
             if not self.auto_reset:
                 if self.confirm():
                     return
@@ -115,7 +121,9 @@ class RigEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict]:
-        """Idle the motors, wait for the operator (or stillness), then ramp to the task's trim PPM."""
+        """Idle the motors, wait for the operator (or stillness), then ramp to the task's trim PPM.
+
+        Raises :class:`RigStopped` if the e-stop is raised while waiting (the motors stay idle)."""
         super().reset(seed=seed)
         self._wait_for_start()
         self._deadline = time.monotonic()

@@ -1,0 +1,46 @@
+"""Typed settings of the rig actor (the hardware actor on the rig laptop, or on the emulator)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from actors.noise import NoiseConfig
+
+
+class RigConfig(BaseModel):
+    """One real MAV flying for one task. Paths and ports are on the machine that offers ``rig: 1``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    enabled: bool = True
+    task: str | None = Field(None, description="task name it serves; None = the run's first task")
+    actor_id: str = Field("rig0", pattern=r"^[A-Za-z0-9_.-]+$", description="also the spool's key prefix")
+    serial_port: str = Field("/dev/ttyACM0", description="the Arduino (any pyserial URL)")
+    mocap: Literal["udp", "ros"] = Field(
+        "udp", description="udp: the mocap streams datagrams itself; ros: hardware_actor.ros_bridge.node does"
+    )
+    mocap_port: int = Field(9870, ge=1, le=65535, description="UDP port the actor listens on (localhost)")
+    emulate: bool = Field(
+        False, description="run the RigEmulator in the rig actor's process (no hardware, no operator confirm)"
+    )
+    auto_reset: bool = Field(False, description="start episodes when the MAV hangs still, not on confirm")
+    max_episodes: int | None = Field(None, ge=1)
+    max_episode_steps: int | None = Field(None, ge=1, description="None = the task's own limit")
+    spool_dir: str = Field("runs/rig0/spool", description="durable spool of real transitions")
+    chunk_size: int = Field(16, ge=1, description="transitions per insert call")
+    noise: NoiseConfig = NoiseConfig(kind="gaussian", sigma=0.1)
+    weights_timeout_s: float = Field(2.0, gt=0, description="between-episode weight refresh wait")
+    call_timeout_s: float = Field(5.0, gt=0, description="deadline of each insert and weight call")
+
+    @model_validator(mode="after")
+    def _emulate_udp(self) -> RigConfig:
+        if self.emulate and self.mocap != "udp":
+            raise ValueError("rig.emulate streams mocap over UDP: set rig.mocap to 'udp'")
+        return self
+
+
+def local_resources(rig: RigConfig | None) -> dict[str, float] | None:
+    """Custom resources a local (single-machine) Ray must offer: ``rig: 1`` for an emulated rig."""
+    return {"rig": 1.0} if rig is not None and rig.enabled and rig.emulate else None
