@@ -1,18 +1,100 @@
-"""``tether rig ...``: commands for the rig laptop (emulator, e-stop, demonstrations)."""
+"""``tether rig ...``: commands for the rig laptop (emulator, e-stop, demonstrations).
+
+Thin: each action parses its arguments and calls into ``hardware_actor``.
+"""
 
 from __future__ import annotations
 
 import argparse
+import signal
+import threading
+from pathlib import Path
 from typing import Any
+
+DEFAULT_TASK = "tether/MAV-StringClimb-v0"
 
 
 def add_rig_commands(sub: Any) -> None:
     """Register the ``rig`` subcommand and its actions on the ``tether`` parser."""
     rig = sub.add_parser("rig", help="the real rig: emulator, e-stop, demonstrations")
     actions = rig.add_subparsers(dest="rig_command", required=True)
-    del actions  # each action is added below as it is built
-    rig.set_defaults(func=_no_action)
+    em = actions.add_parser("emulate", help="run the rig emulator (pty serial + UDP or ROS mocap)")
+    em.add_argument("--mocap-port", type=int, default=9870, help="UDP port the merged mocap goes to")
+    em.add_argument("--ros", action="store_true", help="publish the three topics on a private roscore")
+    em.add_argument("--seed", type=int, default=0)
+    em.add_argument("--drop", type=float, default=0.0, help="chance a mocap frame is lost")
+    em.add_argument("--delay-ms", type=float, default=0.0, help="extra mocap transport delay")
+    em.add_argument("--fault", action="append", default=[], metavar="KIND@AT[+DUR]",
+                    help="pause | freeze | cut at AT s for DUR s, e.g. cut@5+2 (repeatable)")  # fmt: skip
+    em.add_argument("--duration", type=float, help="stop after this many seconds (default: Ctrl-C)")
+    em.add_argument("--firmware-lib", type=Path, help="a built librigcore.so (default: build and cache)")
+    em.set_defaults(func=_emulate)
+    st = actions.add_parser("stop", help="e-stop: write the stop file the running rig env polls")
+    st.add_argument("--stop-file", type=Path, help="default: $TETHER_STOP_FILE or ~/.tether/STOP")
+    st.add_argument("--clear", action="store_true", help="remove the stop file (re-arm the rig)")
+    st.set_defaults(func=_stop)
+    rec = actions.add_parser("record", help="fly scripted demonstrations and store them as source=demo")
+    rec.add_argument("--out", type=Path, required=True, help="demo spool folder (load_demos reads it)")
+    rec.add_argument("--episodes", type=int, default=1)
+    rec.add_argument("--max-steps", type=int, help="steps per episode (default: the task's)")
+    rec.add_argument("--task", default=DEFAULT_TASK)
+    rec.add_argument("--emulate", action="store_true", help="fly the emulator in this process")
+    rec.add_argument("--serial", help="the Arduino's port (real rig)")
+    rec.add_argument("--mocap-port", type=int, default=9870)
+    rec.add_argument("--auto-reset", action="store_true", help="start when hanging still, no prompt")
+    rec.add_argument("--stop-file", type=Path, help="default: $TETHER_STOP_FILE or ~/.tether/STOP")
+    rec.add_argument("--firmware-lib", type=Path)
+    rec.set_defaults(func=_record)
 
 
-def _no_action(args: argparse.Namespace) -> int:
-    raise SystemExit("tether rig: choose an action (see --help)")
+def _emulate(args: argparse.Namespace) -> int:
+    from hardware_actor.emulator.service import EmulateOptions, Fault, run_emulator
+    from hardware_actor.session import firmware_library
+
+    try:
+        faults = tuple(Fault.parse(f) for f in args.fault)
+    except ValueError as e:
+        raise SystemExit(f"tether rig emulate: {e}") from None
+    opts = EmulateOptions(
+        args.mocap_port, args.seed, args.drop, args.delay_ms / 1000.0, faults, args.ros, args.duration
+    )
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    run_emulator(opts, firmware_library(args.firmware_lib), stop, lambda line: print(line, flush=True))
+    return 0
+
+
+def _stop(args: argparse.Namespace) -> int:
+    from hardware_actor.estop import clear_stop, default_stop_file, request_stop
+
+    path = args.stop_file or default_stop_file()
+    if args.clear:
+        print(f"{'removed' if clear_stop(path) else 'no stop file at'} {path}")
+    else:
+        request_stop(path)
+        print(f"e-stop raised: {path} (re-arm with: tether rig stop --clear)")
+    return 0
+
+
+def _record(args: argparse.Namespace) -> int:
+    from hardware_actor.demo import DEMO, ClimbScript, record_demos
+    from hardware_actor.estop import EStop, default_stop_file
+    from hardware_actor.rig_env import cli_confirm
+    from hardware_actor.session import RigPorts, open_rig
+    from hardware_actor.spool import TransitionSpool
+
+    ports = RigPorts(args.emulate, args.serial, args.mocap_port, firmware_lib=args.firmware_lib)
+    estop = EStop(args.stop_file or default_stop_file())
+    spool = TransitionSpool(args.out, DEMO)
+    confirm = (lambda: True) if args.emulate else cli_confirm  # nobody needs to hold the emulated MAV
+    with estop.on_sigint(), open_rig(
+        ports, args.task, estop, confirm=confirm, auto_reset=args.auto_reset,
+        max_episode_steps=args.max_steps,
+    ) as rig:  # fmt: skip
+        act = ClimbScript(rig.env.cfg.action.zeta_us)
+        reports = record_demos(rig.env, act, spool, args.episodes)
+    spool.close()
+    steps = sum(r.steps for r in reports)
+    print(f"recorded {len(reports)} episodes, {steps} demo transitions in {args.out}")
+    return 0

@@ -19,10 +19,12 @@ from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
 from hardware_actor.rig_env import RigEnv
 from hardware_actor.spool import SpoolSender, TransitionSpool
-from learner.batch import PolicyWeights
+from learner.batch import PolicyWeights, TransitionBatch
 
 log = logging.getLogger(__name__)
 GetIfNewer = Callable[[int], PolicyWeights | None]
+Act = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""Chooses the action in [-1, 1]^4 from the normalised and the raw observation (policy, script, pilot)."""
 
 
 @dataclass(frozen=True)
@@ -35,6 +37,29 @@ class EpisodeReport:
     safety: str | None
     max_overrun_s: float
     policy_version: int
+
+
+def fly_episode(
+    env: RigEnv, act: Act, chunker: TransitionChunker, store: Callable[[list[TransitionBatch]], None],
+    version: int,
+) -> EpisodeReport:  # fmt: skip
+    """Fly one episode of ``env`` with ``act``; every batch the chunker completes goes to ``store``."""
+    obs, info = env.reset()
+    steps, total, max_overrun = 0, 0.0, 0.0
+    terminated = truncated = False
+    while not (terminated or truncated):
+        action = np.clip(act(obs, info["obs_raw"]), -1.0, 1.0)
+        next_obs, reward, terminated, truncated, info = env.step(action)
+        store(
+            chunker.add(
+                obs[None], action[None], np.array([reward]), next_obs[None],
+                np.array([terminated]), np.array([truncated]), version,
+            )
+        )  # fmt: skip
+        obs, steps, total = next_obs, steps + 1, total + reward
+        max_overrun = max(max_overrun, info["overrun_s"])
+    store(chunker.flush())
+    return EpisodeReport(steps, total, terminated, info.get("safety"), max_overrun, version)
 
 
 class HardwareActor:
@@ -60,25 +85,10 @@ class HardwareActor:
 
     def run_episode(self) -> EpisodeReport:
         """Fly one episode (operator-gated reset included), spool its transitions, then refresh weights."""
-        obs, _ = self.env.reset()
-        steps, total, max_overrun, info = 0, 0.0, 0.0, {}
-        terminated = truncated = False
-        while not (terminated or truncated):
-            action = np.clip(self.policy.act(obs[None])[0] + self.noise.sample()[0], -1.0, 1.0)
-            next_obs, reward, terminated, truncated, info = self.env.step(action)
-            self._spool(
-                self.chunker.add(
-                    obs[None], action[None], np.array([reward]), next_obs[None],
-                    np.array([terminated]), np.array([truncated]), self.policy.version,
-                )
-            )  # fmt: skip
-            obs, steps, total = next_obs, steps + 1, total + reward
-            max_overrun = max(max_overrun, info["overrun_s"])
-        self._spool(self.chunker.flush())
+        report = fly_episode(self.env, self._act, self.chunker, self._spool, self.policy.version)
         self.noise.reset(np.ones(1, bool))
-        version = self.policy.version
         self.refresh_weights()
-        return EpisodeReport(steps, total, terminated, info.get("safety"), max_overrun, version)
+        return report
 
     def refresh_weights(self) -> bool:
         """Load newer weights if the source answers within the timeout; a slow source is left running
@@ -113,7 +123,10 @@ class HardwareActor:
         self.sender.close()
         self._pool.shutdown(wait=False, cancel_futures=True)
 
-    def _spool(self, chunks: list) -> None:
+    def _act(self, obs: np.ndarray, obs_raw: np.ndarray) -> np.ndarray:
+        return self.policy.act(obs[None])[0] + self.noise.sample()[0]
+
+    def _spool(self, chunks: list[TransitionBatch]) -> None:
         for chunk in chunks:
             self.spool.append(chunk)
         if chunks:

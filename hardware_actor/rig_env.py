@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
@@ -16,12 +17,14 @@ from gymnasium import spaces
 
 from envs.mav import ENV_IDS
 from envs.mav.config import MavConfig
+from envs.mav.goals import GoalConfig
 from envs.mav.layout import ACT_DIM, MOCAP_DIM, OBS_DIM, OMEGA, VEL
 from envs.mav.normalise import ObservationNormaliser
 from envs.mav.ppm import PpmCast
 from envs.mav.tasks import GOALS
+from hardware_actor.fences import task_fences
 from hardware_actor.mocap.udp_source import UdpMocapSource
-from hardware_actor.safety import SafetyLayer, SafetyLimits, state_fault
+from hardware_actor.safety import Fence, SafetyLayer, SafetyLimits, state_fault
 from hardware_actor.serial_link import SerialLink
 
 
@@ -35,7 +38,11 @@ class RigStopped(RuntimeError):
 
 
 class RigEnv(gym.Env):
-    """One real MAV. ``confirm`` gates each episode unless ``auto_reset`` (wait until it hangs still)."""
+    """One real MAV. ``confirm`` gates each episode unless ``auto_reset`` (wait until it hangs still).
+
+    ``fences`` overrides the geofence (``()``: none); by default it is ``limits.fences`` if any were given,
+    else the task's own geometry widened by a slack (:func:`hardware_actor.fences.task_fences`).
+    """
 
     def __init__(
         self,
@@ -44,7 +51,9 @@ class RigEnv(gym.Env):
         mocap: UdpMocapSource,
         *,
         config: MavConfig | None = None,
+        goal: GoalConfig | None = None,
         limits: SafetyLimits | None = None,
+        fences: tuple[Fence, ...] | None = None,
         confirm: Callable[[], bool] = cli_confirm,
         auto_reset: bool = False,
         estop: Callable[[], bool] = lambda: False,
@@ -53,7 +62,7 @@ class RigEnv(gym.Env):
         goal_name, default_steps = ENV_IDS[env_id]
         self.cfg = config or MavConfig()
         self.spec_goal = GOALS[goal_name]
-        self.goal = self.spec_goal.config()
+        self.goal = goal or self.spec_goal.config()
         self.cast = PpmCast(self.cfg.action)
         self.normaliser = ObservationNormaliser(self.cfg)
         clip = self.normaliser.clip
@@ -66,7 +75,10 @@ class RigEnv(gym.Env):
             auto_reset,
             estop,
         )
-        self.safety = SafetyLayer(limits or SafetyLimits())
+        limits = limits or SafetyLimits()
+        if fences is None:
+            fences = limits.fences or task_fences(self.cfg, self.goal)
+        self.safety = SafetyLayer(replace(limits, fences=fences))
         self.period = 1.0 / self.cfg.control_hz
         self.max_episode_steps = max_episode_steps or default_steps
         self._deadline = time.monotonic()

@@ -14,7 +14,7 @@ import os
 import struct
 import threading
 import zlib
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -100,6 +100,13 @@ class TransitionSpool:
             _, size, _ = RECORD.unpack(f.read(RECORD.size))
             stored_seq, batch = _unpack(f.read(size))
         return SpoolRecord(stored_seq, f"{batch.actor_id}:{stored_seq}", batch)
+
+    def records(self) -> Iterator[SpoolRecord]:
+        """Every record on disk, acknowledged or not, oldest first."""
+        with self._lock:
+            seqs = sorted(self._offsets)
+        for seq in seqs:
+            yield self.read(seq)
 
     def ack(self, seq: int) -> None:
         """Mark ``seq`` delivered (durably)."""

@@ -7,6 +7,7 @@ import select
 import threading
 import time
 import tty
+from collections import deque
 from pathlib import Path
 
 from hardware_actor.firmware.host import FirmwareCore
@@ -18,7 +19,8 @@ class EmulatedArduino:
     """Reads command frames from the pty master as the firmware's main loop does, answers telemetry.
 
     ``slave_path`` is what the actor opens with pyserial. ``cut`` drops every byte (a pulled cable): the
-    firmware's own watchdog then fails safe after 300 ms.
+    firmware's own watchdog then fails safe after 300 ms. ``accepted`` logs ``(time.monotonic(), seq)`` of
+    the latest valid command frames (the PPM-out instant, for latency measurements).
     """
 
     def __init__(self, firmware_lib: Path) -> None:
@@ -28,6 +30,7 @@ class EmulatedArduino:
         self.slave_path = os.ttyname(slave)
         self._slave = slave
         self.cut = threading.Event()
+        self.accepted: deque[tuple[float, int]] = deque(maxlen=4096)
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._t0 = time.monotonic()
@@ -59,6 +62,8 @@ class EmulatedArduino:
             with self._lock:
                 now = self.now_ms()
                 valid = 0 if self.cut.is_set() else self.core.feed(data, now)
+                if valid:
+                    self.accepted.append((time.monotonic(), self.core.last_seq))
                 self.core.tick(now)
                 due = time.monotonic() - last_report >= TELEMETRY_PERIOD_S
                 telemetry = self.core.telemetry() if (valid or due) and not self.cut.is_set() else b""

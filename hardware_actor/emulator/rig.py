@@ -17,6 +17,7 @@ from envs.mav.layout import MOCAP_DIM
 from envs.mav.sim import MavSim
 from envs.mav.tasks import hanging_start
 from hardware_actor.emulator.arduino import EmulatedArduino
+from hardware_actor.emulator.delay import DelayedSender
 from hardware_actor.mocap.wire import MocapFrame, encode
 
 
@@ -28,18 +29,21 @@ def emulator_config() -> MavConfig:
 
 @dataclass
 class EmulatorConfig:
-    """Where mocap goes, the world's config and seed; ``mocap_drop`` is the chance a frame is lost."""
+    """Where mocap goes, the world's config and seed; ``mocap_drop`` is the chance a frame is lost and
+    ``mocap_delay_s`` a transport delay added to the sim's own mocap latency (network, VRPN, ROS)."""
 
     mocap_target: tuple[str, int]
     mav: MavConfig = field(default_factory=emulator_config)
     seed: int = 0
     mocap_drop: float = 0.0
+    mocap_delay_s: float = 0.0
 
 
 class RigEmulator:
     """Runs the world in real time in a thread; ``arduino.slave_path`` is the serial port to open.
 
-    Faults: ``pause_mocap`` (the Vicon stops streaming), ``arduino.cut`` (the serial cable is pulled).
+    Faults: ``pause_mocap`` (the Vicon stops streaming), ``freeze_mocap`` (it keeps streaming the last
+    values with fresh stamps: a stuck tracker), ``arduino.cut`` (the serial cable is pulled).
     """
 
     def __init__(self, cfg: EmulatorConfig, firmware_lib: Path) -> None:
@@ -49,8 +53,10 @@ class RigEmulator:
         self.sim = MavSim(1, cfg.mav)
         self.sim.reset(np.ones(1, bool), self.rng, hanging_start(self.sim, StringClimbGoal(), 1, self.rng))
         self.pause_mocap = threading.Event()
+        self.freeze_mocap = threading.Event()
         self.frames_sent = 0
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._delay = DelayedSender(self._sock, cfg.mocap_delay_s)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="rig-emulator", daemon=True)
         self._thread.start()
@@ -59,6 +65,7 @@ class RigEmulator:
         """Stop the world and the Arduino."""
         self._stop.set()
         self._thread.join(timeout=2.0)
+        self._delay.close()
         self.arduino.close()
         self._sock.close()
 
@@ -71,15 +78,15 @@ class RigEmulator:
     def _run(self) -> None:
         period = 1.0 / self.cfg.mav.control_hz
         deadline = time.monotonic()
-        seq = 0
+        seq, values = 0, ()
         while not self._stop.is_set():
             ppm, _ = self.arduino.channels()
             self.sim.ppm[0] = ppm
             self.sim.step(np.zeros((1, 4)))  # the PPM is already absolute: a zero action keeps it
-            values = self.sim.observe_raw()[0, :MOCAP_DIM]
+            if not (self.freeze_mocap.is_set() and values):
+                values = tuple(float(v) for v in self.sim.observe_raw()[0, :MOCAP_DIM])
             if not self.pause_mocap.is_set() and self.rng.random() >= self.cfg.mocap_drop:
-                frame = MocapFrame(seq, time.time(), tuple(float(v) for v in values))
-                self._sock.sendto(encode(frame), self.cfg.mocap_target)
+                self._delay.put(encode(MocapFrame(seq, time.time(), values)), self.cfg.mocap_target)
                 self.frames_sent += 1
             seq += 1
             deadline += period

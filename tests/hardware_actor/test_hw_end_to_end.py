@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,7 @@ from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise, NoiseConfig
 from actors.policy import LocalPolicy
 from hardware_actor.actor import HardwareActor
-from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.emulator.rig import RigEmulator
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.rig_env import RigEnv
 from hardware_actor.serial_link import SerialLink
@@ -25,25 +24,14 @@ IDLE = (1100, 1100, 1500, 1500)
 
 
 @pytest.fixture
-def rig(firmware_lib: Path) -> Iterator[tuple[RigEmulator, RigEnv]]:
-    with UdpMocapSource() as mocap, RigEmulator(EmulatorConfig(mocap.address), firmware_lib) as emu:
-        link = SerialLink(emu.arduino.slave_path)
-        assert mocap.wait_for(0, timeout=5.0) is not None
-        env = RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=4)
-        yield emu, env
-        link.close()
+def rig(emulated: tuple[RigEmulator, SerialLink, UdpMocapSource]) -> tuple[RigEmulator, RigEnv]:
+    emu, link, mocap = emulated
+    return emu, RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=4)
 
 
-def wait_until(cond, timeout: float) -> float:
-    """Seconds until ``cond()`` held; fails the test after ``timeout``."""
-    start = time.monotonic()
-    while not cond():
-        assert time.monotonic() - start < timeout, "condition not met in time"
-        time.sleep(0.002)
-    return time.monotonic() - start
-
-
-def test_full_episode_through_the_hardware_actor(rig: tuple[RigEmulator, RigEnv], tmp_path: Path) -> None:
+def test_full_episode_through_the_hardware_actor(
+    rig: tuple[RigEmulator, RigEnv], tmp_path: Path, wait_until
+) -> None:
     emu, env = rig
     stored: dict[str, int] = {}
     policy = LocalPolicy(23, 4, (16,))
@@ -64,7 +52,9 @@ def test_full_episode_through_the_hardware_actor(rig: tuple[RigEmulator, RigEnv]
     actor.close()
 
 
-def test_pulled_serial_cable_fails_safe_in_the_firmware_after_300_ms(rig: tuple[RigEmulator, RigEnv]) -> None:
+def test_pulled_serial_cable_fails_safe_in_the_firmware_after_300_ms(
+    rig: tuple[RigEmulator, RigEnv], wait_until
+) -> None:
     emu, env = rig
     ack = env.serial.wait_ack(env.serial.send((1500, 1500, 1500, 1500)), timeout=1.0)
     assert ack is not None and ack.ppm == (1500,) * 4 and not ack.failsafe  # telemetry over the pty
@@ -73,7 +63,9 @@ def test_pulled_serial_cable_fails_safe_in_the_firmware_after_300_ms(rig: tuple[
     assert 0.25 <= elapsed <= 0.4 and emu.arduino.channels()[0] == IDLE
 
 
-def test_stopped_mocap_trips_within_100_ms_plus_one_period(rig: tuple[RigEmulator, RigEnv]) -> None:
+def test_stopped_mocap_trips_within_100_ms_plus_one_period(
+    rig: tuple[RigEmulator, RigEnv], wait_until
+) -> None:
     emu, env = rig
     env.reset()
     emu.pause_mocap.set()

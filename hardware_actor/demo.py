@@ -1,0 +1,80 @@
+"""Demonstrations: episodes flown by a scripted controller (or a pilot) stored as ``source="demo"``.
+
+They go to a :class:`TransitionSpool` folder (the same record format as the real transitions), which
+:func:`load_demos` reads back as :class:`TransitionBatch` es for the replay.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from actors.chunker import TransitionChunker
+from envs.mav.layout import PPM, VEL
+from hardware_actor.actor import Act, EpisodeReport, fly_episode
+from hardware_actor.rig_env import RigEnv, RigStopped
+from hardware_actor.spool import TransitionSpool
+from learner.batch import TransitionBatch
+
+DEMO = "demo"
+
+
+@dataclass(frozen=True)
+class ClimbScript:
+    """A scripted climb: motors track ``vz_target_m_s`` proportionally, servos return to ``centre_us``."""
+
+    zeta_us: float = 200.0
+    vz_target_m_s: float = 0.2
+    gain: float = 2.0
+    centre_us: float = 1500.0
+
+    def __call__(self, obs: np.ndarray, obs_raw: np.ndarray) -> np.ndarray:
+        """The action in [-1, 1]^4 for the raw observation (the normalised one is unused)."""
+        action = np.empty(4)
+        action[:2] = self.gain * (self.vz_target_m_s - obs_raw[VEL][2])
+        action[2:] = (self.centre_us - obs_raw[PPM][2:]) / self.zeta_us
+        return np.clip(action, -1.0, 1.0)
+
+
+def record_demos(
+    env: RigEnv, act: Act, spool: TransitionSpool, episodes: int, *, gamma: float = 0.99, n_step: int = 1,
+    chunk_size: int = 32,
+) -> list[EpisodeReport]:  # fmt: skip
+    """Fly ``episodes`` episodes with ``act`` and append them to ``spool`` as demo batches.
+
+    An e-stop while waiting for the next episode ends the recording early (what was flown is kept)."""
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    chunker = TransitionChunker(
+        1, obs_dim, act_dim, gamma=gamma, n_step=n_step, chunk_size=chunk_size, source=DEMO,
+        actor_id=spool.actor_id,
+    )  # fmt: skip
+
+    def store(batches: list[TransitionBatch]) -> None:
+        for batch in batches:
+            spool.append(batch)
+
+    reports = []
+    for _ in range(episodes):
+        try:
+            reports.append(fly_episode(env, act, chunker, store, version=0))
+        except RigStopped:
+            break
+    return reports
+
+
+def load_demos(folder: Path) -> Iterator[TransitionBatch]:
+    """Every demo batch recorded in ``folder``, oldest first; raises ``ValueError`` on a non-demo record
+    (a real-transition spool given by mistake) and ``FileNotFoundError`` if nothing was recorded there."""
+    if not (folder / "transitions.spool").exists():
+        raise FileNotFoundError(f"no demonstrations in {folder} (transitions.spool missing)")
+    spool = TransitionSpool(folder, DEMO)
+    try:
+        for record in spool.records():
+            if record.batch.source != DEMO:
+                raise ValueError(f"{folder}: record {record.key} has source {record.batch.source!r}")
+            yield record.batch
+    finally:
+        spool.close()

@@ -1,0 +1,65 @@
+"""Open the rig for a command on the rig laptop: the real ports, or an in-process emulator behind them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.firmware.host import build
+from hardware_actor.mocap.udp_source import UdpMocapSource
+from hardware_actor.rig_env import RigEnv, cli_confirm
+from hardware_actor.serial_link import SerialLink
+
+FIRMWARE_CACHE = Path.home() / ".cache" / "tether" / "firmware"
+
+
+def firmware_library(path: Path | None = None) -> Path:
+    """``path`` if given, else the host firmware core built (incrementally) under ``FIRMWARE_CACHE``."""
+    return path if path is not None else build(FIRMWARE_CACHE)
+
+
+@dataclass(frozen=True)
+class RigPorts:
+    """Where the rig is: ``emulate`` runs an emulator in this process; else ``serial`` and ``mocap_port``."""
+
+    emulate: bool = False
+    serial: str | None = None
+    mocap_port: int = 9870
+    seed: int = 0
+    firmware_lib: Path | None = None
+
+
+@dataclass
+class OpenRig:
+    """An open rig: the env and, when emulated, the emulator behind it."""
+
+    env: RigEnv
+    emulator: RigEmulator | None
+
+
+@contextmanager
+def open_rig(
+    ports: RigPorts, env_id: str, estop: Callable[[], bool], *, confirm: Callable[[], bool] = cli_confirm,
+    auto_reset: bool = False, max_episode_steps: int | None = None,
+) -> Iterator[OpenRig]:  # fmt: skip
+    """Mocap source, serial link (and emulator) and a :class:`RigEnv` on them; all closed on exit."""
+    with ExitStack() as parts:
+        mocap = parts.enter_context(UdpMocapSource(port=0 if ports.emulate else ports.mocap_port))
+        emulator, serial = None, ports.serial
+        if ports.emulate:
+            cfg = EmulatorConfig(mocap.address, seed=ports.seed)
+            emulator = parts.enter_context(RigEmulator(cfg, firmware_library(ports.firmware_lib)))
+            serial = emulator.arduino.slave_path
+        if serial is None:
+            raise ValueError("a serial port is needed unless the rig is emulated")
+        link = SerialLink(serial)
+        parts.callback(link.close)
+        env = RigEnv(
+            env_id, link, mocap, confirm=confirm, auto_reset=auto_reset, estop=estop,
+            max_episode_steps=max_episode_steps,
+        )  # fmt: skip
+        parts.callback(env.close)
+        yield OpenRig(env, emulator)
