@@ -1,7 +1,8 @@
 """Cost of rollout logging: the same ActingLoop run with logging off, at the defaults, and on every episode.
 
-``python -m actors.rerun_log.bench [--quick]`` prints one table. Each run covers two full
-``every_k_episodes`` cycles of env 0, so the default subsampling is measured as it averages out.
+``python -m actors.rerun_log.bench [--quick]`` prints one table. Each run covers two
+full ``every_k_episodes`` cycles of env 0 (one with ``--quick``), so the default subsampling averages
+out as it does in a long run.
 """
 
 from __future__ import annotations
@@ -24,12 +25,20 @@ from envs.factory import make_vector_env
 ENVS = {"tether/MAV-StringClimb-v0": 150, "tether/Ship-Docking-v0": 600, "Pendulum-v1": 200}  # episode steps
 
 
-def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None) -> float:
-    """Env steps per second of ``steps`` loop steps, logging with ``cfg`` (``None``: no logger)."""
+def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None) -> tuple[float, float]:
+    """Env steps per second of ``steps`` loop steps logging with ``cfg`` (``None``: no logger), and the
+    share of the loop's time spent inside the logger (same run, so immune to machine load)."""
     env = make_vector_env(env_id, num_envs)
     obs_dim, act_dim = env.single_observation_space.shape[0], env.single_action_space.shape[0]
     rng = np.random.default_rng(0)
     logger = None if cfg is None else RolloutLogger.for_env(cfg, "bench", env)
+    in_logger = [0.0]
+
+    def timed(*args: object) -> None:
+        t = time.perf_counter()
+        logger(*args)
+        in_logger[0] += time.perf_counter() - t
+
     loop = ActingLoop(
         env,
         LocalPolicy(obs_dim, act_dim, (256, 256)),
@@ -38,7 +47,7 @@ def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None)
                           actor_id="bench"),
         warmup_steps=0,
         rng=rng,
-        logger=logger,
+        logger=None if logger is None else timed,
     )  # fmt: skip
     loop.reset(seed=0)
     start = time.perf_counter()
@@ -47,24 +56,25 @@ def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None)
     elapsed = time.perf_counter() - start
     if logger is not None:
         logger.close()
-    return steps * num_envs / elapsed
+    return steps * num_envs / elapsed, in_logger[0] / elapsed
 
 
-def _cost(off: float, on: float) -> str:
-    return f"{on:,.0f} ({100 * (off / on - 1):+.1f} % time)"
+def _cost(rate: float, share: float) -> str:
+    return f"{rate:,.0f}, {100 * share:.2f} %"
 
 
 def main(argv: list[str] | None = None) -> None:
     """Print the table: env, steps/s off, at the defaults and logging every episode, with overheads."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="one every_k cycle instead of two")
-    parser.add_argument("--envs-per-actor", type=int, default=8)
+    parser.add_argument("--envs-per-actor", type=int, default=4)
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     defaults = RerunConfig()
     cycles = 1 if args.quick else 2
     print(
-        f"| env | loop steps | off (env steps/s) | defaults (k={defaults.every_k_episodes}) | every episode |"
+        f"| env | loop steps | off: env steps/s | defaults (k={defaults.every_k_episodes}): env steps/s, "
+        "time in logger | every episode: env steps/s, time in logger |"
     )
     print("| --- | --- | --- | --- | --- |")
     with tempfile.TemporaryDirectory() as tmp:
@@ -72,10 +82,10 @@ def main(argv: list[str] | None = None) -> None:
             steps = cycles * defaults.every_k_episodes * episode_steps
             n = args.envs_per_actor
             cfg = RerunConfig(recording_id="bench", rrd_dir=tmp)
-            off = steps_per_s(env_id, n, steps, None)
+            off, _ = steps_per_s(env_id, n, steps, None)
             on = steps_per_s(env_id, n, steps, cfg)
             every = steps_per_s(env_id, n, steps, cfg.model_copy(update={"every_k_episodes": 1}))
-            print(f"| {env_id} | {steps} | {off:,.0f} | {_cost(off, on)} | {_cost(off, every)} |")
+            print(f"| {env_id} | {steps} | {off:,.0f} | {_cost(*on)} | {_cost(*every)} |")
 
 
 if __name__ == "__main__":
