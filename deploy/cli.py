@@ -170,6 +170,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, CheckpointError, FileNotFoundError, ValueError) as e:
         print(f"tether: error: {e}", file=sys.stderr)
         return 2
+    except FloatingPointError as e:
+        print(
+            f"tether: error: training stopped, {e} (the last checkpoint holds the last finite state)",
+            file=sys.stderr,
+        )
+        return 3
 
 
 if __name__ == "__main__":

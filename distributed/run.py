@@ -83,6 +83,7 @@ class Trainer:
         if resume:
             self._restore()
         self.stop_event = threading.Event()
+        self.diverged = False
 
     def _restore(self) -> None:
         states, meta = load_run_checkpoint(self.run_dir / "checkpoint")
@@ -212,6 +213,8 @@ class Trainer:
             )
 
     def _checkpoint(self, directory: Path, now: float) -> None:
+        for task in self.tasks.values():
+            task.learner.check_finite()  # never write a diverged learner over a good checkpoint
         meta = {
             "config": self.cfg.model_dump(mode="json"),
             "updates": self.updates,
@@ -309,6 +312,10 @@ class Trainer:
                     time.sleep(0.005)  # back off while replay fills up or the update ratio holds us
         except KeyboardInterrupt:
             log.warning("interrupted: writing the final checkpoint")
+        except FloatingPointError as e:  # a diverged learner: keep the last good checkpoint on disk
+            log.error("learner diverged (%s); %s keeps the last finite state", e, self.run_dir / "checkpoint")
+            self.diverged = True
+            raise
         finally:
             log.info("stopping (stop requested: %s)", self.stop_event.is_set())
             self._shutdown(progress)
@@ -324,7 +331,8 @@ class Trainer:
         if self.rig is not None:  # e-stop, then deliver its spool before the final checkpoint
             self.rig.stop(self.cfg.run.call_timeout_s)
         self.replay.refresh()
-        self._checkpoint(self.run_dir / "checkpoint", now)
+        if not self.diverged:
+            self._checkpoint(self.run_dir / "checkpoint", now)
         ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
         progress.close()
         self.rerun.close()

@@ -106,7 +106,7 @@ class DDPGLearner:
 
     def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         if not torch.isfinite(loss):
-            raise FloatingPointError(f"{name} loss is {float(loss)} at update {self.updates}; stopping")
+            raise FloatingPointError(f"{name} loss is {loss.item()} at update {self.updates}; stopping")
         opt.zero_grad(set_to_none=True)
         loss.backward()
         if self.cfg.grad_clip_norm is not None:
@@ -128,6 +128,15 @@ class DDPGLearner:
         except FloatingPointError:
             self.version -= 1
             raise
+
+    def check_finite(self) -> None:
+        """Raise ``FloatingPointError`` naming the first network parameter that is NaN/Inf."""
+        for net_name, net in (("actor", self.actor), ("critic", self.critics)):
+            for name, p in net.named_parameters():
+                if not torch.isfinite(p).all():
+                    raise FloatingPointError(
+                        f"{net_name} parameter {name!r} is not finite at update {self.updates}"
+                    )
 
     def state_dict(self) -> dict[str, object]:
         """Everything needed to resume: networks, targets, optimisers, counters (tensors and ints only)."""

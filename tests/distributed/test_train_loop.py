@@ -64,3 +64,65 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     assert meta["tasks"]["FaultyPendulum-v0"]["version"] == rtask.learner.version
     sizes = summary["tasks"]["FaultyPendulum-v0"]["replay_size"]
     assert sizes["sim"] >= inserted - 200  # the replay came back from disk (at most one interval lost)
+
+
+def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
+    cfg = load_config(
+        "pendulum",
+        [
+            "run.max_env_steps=3000",
+            "run.progress_bar=false",
+            "actors.num_actors=1",
+            "replay.min_size=300",
+            "run.eval_every_s=1000",
+            "tasks=[{name: ship, env: {id: tether/Ship-PathPlanning-v0},"
+            " agent: {actor_hidden: [32], critic_hidden: [32, 32]},"
+            " actors: {num_actors: 1, envs_per_actor: 4, warmup_steps: 100}}]",
+        ],
+    )
+    summary = Trainer(cfg, tmp_path).run()
+    tasks = summary["tasks"]
+    assert set(tasks) == {"Pendulum-v1", "ship"}
+    for name, t in tasks.items():
+        assert t["updates"] > 0 and t["version"] > 1, name  # each task has its own agent and versions
+        assert sum(t["replay_size"].values()) > 0, name  # and its own table
+    assert set(tasks["ship"]["policy_lag"]) == {"ship-sim-0"}
+
+
+def test_diverged_learner_stops_with_error_and_keeps_last_good_checkpoint(ray_local, tmp_path):
+    import torch
+
+    from distributed.checkpoints import load_run_checkpoint
+
+    overrides = [
+        "run.max_env_steps=100000",
+        "run.progress_bar=false",
+        "run.checkpoint_every_s=1",
+        "replay.min_size=300",
+        "run.eval_every_s=1000",
+    ]
+    trainer = Trainer(load_config("pendulum", overrides), tmp_path)
+    errors: list[BaseException] = []
+
+    def run():
+        try:
+            trainer.run()
+        except FloatingPointError as e:
+            errors.append(e)
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    learner = next(iter(trainer.tasks.values())).learner
+    _await(
+        lambda: learner.updates > 50 and (tmp_path / "checkpoint" / "meta.json").is_file(),
+        120,
+        "a checkpoint",
+    )
+    with torch.no_grad():
+        next(learner.critics.parameters()).fill_(float("nan"))  # the critic diverges
+    thread.join(timeout=120)
+    assert not thread.is_alive()
+    assert len(errors) == 1
+    assert "not finite" in str(errors[0]) or "loss is nan" in str(errors[0])
+    states, _ = load_run_checkpoint(tmp_path / "checkpoint")
+    assert all(torch.isfinite(v).all() for v in states["Pendulum-v1"]["critics"].values())
