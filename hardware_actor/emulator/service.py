@@ -6,6 +6,10 @@ three VRPN topics) and ``ros_bridge.node`` merges them and forwards to ``mocap_p
 
 from __future__ import annotations
 
+import queue
+import signal
+import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -16,7 +20,7 @@ from pathlib import Path
 
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
 from hardware_actor.ros_bridge.common import load_config
-from hardware_actor.ros_bridge.launch import RosCore, free_port
+from hardware_actor.ros_bridge.launch import REPO_ROOT, RosCore, free_port
 
 FAULT_KINDS = ("pause", "freeze", "cut")
 
@@ -101,3 +105,40 @@ def run_emulator(
             announce(f"fault: {kind} {'on' if on else 'off'} at {time.monotonic() - start:.2f} s")
         left = None if opts.duration_s is None else max(0.0, start + opts.duration_s - time.monotonic())
         stop.wait(left)
+
+
+class EmulatorProcess:
+    """``tether rig emulate ARGS`` in a child process (its own GIL, as a separate machine would be);
+    ``serial`` is the pty it announced. Stopped with SIGINT on exit (exit code in ``returncode``)."""
+
+    def __init__(self, *args: str, timeout: float = 30.0) -> None:
+        cmd = [sys.executable, "-m", "deploy.cli", "rig", "emulate", *args]
+        self.proc = subprocess.Popen(cmd, cwd=REPO_ROOT, stdout=subprocess.PIPE, text=True)
+        self.lines: queue.Queue[str] = queue.Queue()
+        threading.Thread(target=self._pump, daemon=True).start()
+        self.serial = self.wait_line("serial: ", timeout).removeprefix("serial: ")
+        self.returncode: int | None = None
+
+    def wait_line(self, prefix: str, timeout: float) -> str:
+        """The next announced line starting with ``prefix``; raises ``TimeoutError`` after ``timeout``."""
+        deadline = time.monotonic() + timeout
+        while (left := deadline - time.monotonic()) > 0:
+            try:
+                line = self.lines.get(timeout=left)
+            except queue.Empty:
+                break
+            if line.startswith(prefix):
+                return line
+        raise TimeoutError(f"emulator did not announce {prefix!r} in {timeout} s")
+
+    def __enter__(self) -> EmulatorProcess:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.proc.send_signal(signal.SIGINT)
+        self.returncode = self.proc.wait(timeout=10.0)
+
+    def _pump(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self.lines.put(line.rstrip("\n"))

@@ -18,11 +18,13 @@ from envs.mav.sim import MavSim
 from envs.mav.tasks import GOALS, hanging_start
 from hardware_actor.demo import load_demos
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.emulator.service import EmulatorProcess
 from hardware_actor.estop import EStop, clear_stop, request_stop
 from hardware_actor.fences import FENCE_SLACK_M, hanging_reach, task_fences
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.rig_env import RigEnv
 from hardware_actor.safety import SafetyLimits, state_fault
+from hardware_actor.serial_link import SerialLink
 from hardware_actor.spool import TransitionSpool
 
 IDLE = (1100, 1100, 1500, 1500)
@@ -169,3 +171,25 @@ def test_record_scripted_demos_on_the_emulator_and_load_them(
     real.close()
     with pytest.raises(ValueError, match="source 'real'"):
         list(load_demos(tmp_path / "real"))
+
+
+def test_cli_emulate_announces_attachable_endpoints_and_runs_its_fault_schedule(firmware_lib: Path) -> None:
+    with UdpMocapSource() as mocap:
+        args = (
+            "--mocap-port",
+            str(mocap.address[1]),
+            "--firmware-lib",
+            str(firmware_lib),
+            "--fault",
+            "cut@1",
+        )
+        with EmulatorProcess(*args) as emu:
+            assert emu.wait_line("mocap: ", 5.0) == f"mocap: udp 127.0.0.1:{mocap.address[1]}"
+            assert mocap.wait_for(5, timeout=5.0) is not None  # the stream reaches the actor's port
+            link = SerialLink(emu.serial)
+            ack = link.wait_ack(link.send((1500,) * 4), timeout=1.0)
+            assert ack is not None and ack.ppm == (1500,) * 4  # the firmware core answers over the pty
+            emu.wait_line("fault: cut on", 5.0)
+            assert link.wait_ack(link.send((1500,) * 4), timeout=0.3) is None  # the cable is cut
+            link.close()
+        assert emu.returncode == 0  # Ctrl-C ends it cleanly
