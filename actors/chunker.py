@@ -13,7 +13,8 @@ class TransitionChunker:
 
     For a window of ``m <= n`` steps starting at ``t``: ``reward = sum_j gamma^j r_{t+j}``,
     ``next_obs = s_{t+m}``, ``discount = gamma^m``, ``terminated``/``truncated`` from step ``t+m-1``.
-    Windows shorter than ``n`` are emitted when an episode ends, so no step is ever lost.
+    Windows shorter than ``n`` are emitted when an episode ends, so no step is ever lost. With
+    ``reward_dim = k`` the reward is a vector per step (one per objective), folded the same way.
     """
 
     def __init__(
@@ -27,12 +28,13 @@ class TransitionChunker:
         chunk_size: int,
         source: Source,
         actor_id: str,
+        reward_dim: int = 0,
     ) -> None:
         self.n, self.gamma, self.chunk_size = n_step, gamma, chunk_size
         self.source, self.actor_id = source, actor_id
         self.obs = np.zeros((n_step, num_envs, obs_dim), np.float32)
         self.act = np.zeros((n_step, num_envs, act_dim), np.float32)
-        self.rew = np.zeros((n_step, num_envs), np.float64)
+        self.rew = np.zeros((n_step, num_envs, reward_dim) if reward_dim else (n_step, num_envs), np.float64)
         self.ver = np.zeros((n_step, num_envs), np.int64)
         self.count = np.zeros(num_envs, np.int64)
         self.t = -1
@@ -78,7 +80,7 @@ class TransitionChunker:
         if not rows.any():
             return
         start = (self.t - m + 1) % self.n
-        ret = np.zeros(int(rows.sum()))
+        ret = np.zeros((int(rows.sum()), *self.rew.shape[2:]))
         for j in range(m):
             ret += self.gamma**j * self.rew[(start + j) % self.n, rows]
         self._pending.append(

@@ -52,10 +52,12 @@ class ActingLoop:
         warmup_steps: int,
         rng: np.random.Generator,
         logger: Callable[..., None] | None = None,
+        reward_vector: bool = False,
     ) -> None:
         self.env, self.policy, self.noise, self.chunker = env, policy, noise, chunker
         self.logger = logger  # called once per step (e.g. actors.rerun_log.logger.RolloutLogger)
         self.warmup_steps, self.rng = warmup_steps, rng
+        self.reward_vector = reward_vector  # store info["reward_vector"] (one reward per objective)
         space = env.single_action_space
         self.low, self.high = space.low.astype(np.float64), space.high.astype(np.float64)
         self.env_steps = 0
@@ -85,7 +87,7 @@ class ActingLoop:
         batches = self.chunker.add(
             self.obs,
             action,
-            reward,
+            info["reward_vector"] if self.reward_vector else reward,
             real_next_obs(next_obs, info),
             terminated,
             truncated,

@@ -45,8 +45,11 @@ class TableStats:
 class Table:
     """The transitions of one task: a :class:`Ring` (and optionally a :class:`SumTree`) per source."""
 
-    def __init__(self, obs_dim: int, act_dim: int, cfg: ReplayConfig, shard: int = 0) -> None:
+    def __init__(
+        self, obs_dim: int, act_dim: int, cfg: ReplayConfig, shard: int = 0, reward_dim: int = 0
+    ) -> None:
         self.obs_dim, self.act_dim, self.cfg, self.shard = obs_dim, act_dim, cfg, shard
+        self.reward_dim = reward_dim  # 0: scalar reward; k: one reward per objective
         self.rings: dict[str, Ring] = {}  # created on first insert, so unused sources cost no memory
         self.trees: dict[str, SumTree] = {}
         self.max_priority = 1.0
@@ -64,14 +67,16 @@ class Table:
 
     def _ring(self, source: str) -> Ring:
         if source not in self.rings:
-            self.rings[source] = Ring(self.cfg.capacity_of(source), self.obs_dim, self.act_dim)
+            self.rings[source] = Ring(
+                self.cfg.capacity_of(source), self.obs_dim, self.act_dim, self.reward_dim
+            )
             if self.cfg.prioritized:
                 self.trees[source] = SumTree(self.cfg.capacity_of(source))
         return self.rings[source]
 
     def insert(self, batch: TransitionBatch) -> int:
         """Validate and append ``batch``; returns rows stored. Raises ``ValueError`` on bad data."""
-        batch.validate(self.obs_dim, self.act_dim)
+        batch.validate(self.obs_dim, self.act_dim, self.reward_dim)
         if batch.actor_id not in self.actor_ids:
             self.actor_ids.append(batch.actor_id)
         rows = batch.arrays()

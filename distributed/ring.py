@@ -15,13 +15,13 @@ class Ring:
     update for a row that has since been overwritten can be recognised and ignored.
     """
 
-    def __init__(self, capacity: int, obs_dim: int, act_dim: int) -> None:
+    def __init__(self, capacity: int, obs_dim: int, act_dim: int, reward_dim: int = 0) -> None:
         self.capacity = capacity
         self.total = 0
         self.data: dict[str, NDArray[np.generic]] = {
             "obs": np.zeros((capacity, obs_dim), np.float32),
             "action": np.zeros((capacity, act_dim), np.float32),
-            "reward": np.zeros(capacity, np.float32),
+            "reward": np.zeros((capacity, reward_dim) if reward_dim else capacity, np.float32),
             "next_obs": np.zeros((capacity, obs_dim), np.float32),
             "terminated": np.zeros(capacity, bool),
             "discount": np.zeros(capacity, np.float32),

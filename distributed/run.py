@@ -23,6 +23,7 @@ from actors.rerun_log.viewer import how_to_open, resolve
 from distributed.checkpoints import load_run_checkpoint, save_run_checkpoint
 from distributed.cluster import start_ray
 from distributed.config import ExperimentConfig, TaskConfig
+from distributed.env_spec import EnvSpec, env_spec
 from distributed.evaluation import evaluate_remote
 from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
@@ -32,7 +33,6 @@ from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
 from distributed.weights import WeightStore, publish
-from envs.factory import make_vector_env
 from learner.ddpg import DDPGLearner
 
 log = logging.getLogger(__name__)
@@ -46,8 +46,7 @@ class _Task:
     cfg: TaskConfig
     name: str
     learner: DDPGLearner
-    obs_dim: int
-    act_dim: int
+    spec: EnvSpec
     actors: list[Any] = field(default_factory=list)
     runs: dict[int, Any] = field(default_factory=dict)
     pending: list[Any] | None = None
@@ -55,13 +54,6 @@ class _Task:
     eval_return: float | None = None
     best_return: float = -math.inf
     restarts: int = 0
-
-
-def _dims(task: TaskConfig) -> tuple[int, int]:
-    env = make_vector_env(task.env.id, 1, **task.env.kwargs)
-    dims = env.single_observation_space.shape[0], env.single_action_space.shape[0]
-    env.close()
-    return dims
 
 
 class Trainer:
@@ -74,10 +66,9 @@ class Trainer:
         torch.set_num_threads(cfg.learner.torch_threads)
         self.tasks: dict[str, _Task] = {}
         for i, tc in enumerate(cfg.all_tasks()):
-            od, ad = _dims(tc)
-            self.tasks[tc.task_name] = _Task(
-                tc, tc.task_name, DDPGLearner(od, ad, tc.agent, cfg.run.seed + i), od, ad
-            )
+            spec = env_spec(tc)
+            learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
+            self.tasks[tc.task_name] = _Task(tc, tc.task_name, learner, spec)
         self.updates = 0
         self.elapsed_before = 0.0
         if resume:
@@ -106,7 +97,7 @@ class Trainer:
         self.rerun = LearnerLogger(self.rerun_cfg, run_blueprint(self.cfg))
         log.info(how_to_open(self.cfg.rerun, self.rerun_cfg, self.run_dir))
         rc = self.cfg.replay
-        specs = {n: (t.obs_dim, t.act_dim) for n, t in self.tasks.items()}
+        specs = {n: t.spec.table() for n, t in self.tasks.items()}
         self.shards = [
             RemoteShard.options(num_cpus=0, max_restarts=-1, max_task_retries=0, name=None).remote(
                 specs,
@@ -223,8 +214,9 @@ class Trainer:
             "tasks": {
                 n: {
                     "env_id": t.cfg.env.id,
-                    "obs_dim": t.obs_dim,
-                    "act_dim": t.act_dim,
+                    "obs_dim": t.spec.obs_dim,
+                    "act_dim": t.spec.act_dim,
+                    "reward_weights": t.spec.reward_weights,
                     "version": t.learner.version,
                     "best_return": t.best_return if math.isfinite(t.best_return) else None,
                     "eval_return": t.eval_return,

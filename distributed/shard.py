@@ -57,7 +57,7 @@ class ReplayShard:
 
     def __init__(
         self,
-        specs: dict[str, tuple[int, int]],
+        specs: dict[str, tuple[int, ...]],
         cfg: ReplayConfig,
         *,
         shard: int = 0,
@@ -66,7 +66,8 @@ class ReplayShard:
     ) -> None:
         self.cfg, self.shard = cfg, shard
         self.rng = np.random.default_rng(seed + 1000 * shard)
-        self.tables = {task: Table(od, ad, cfg, shard) for task, (od, ad) in specs.items()}
+        # spec: (obs_dim, act_dim) or (obs_dim, act_dim, reward_dim) for a multi-objective task
+        self.tables = {task: Table(*spec[:2], cfg, shard, *spec[2:]) for task, spec in specs.items()}
         self.restored_rows = 0
         self.keys, self.duplicates = SeenKeys(), 0
         self.log: SegmentLog | None = None

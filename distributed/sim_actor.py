@@ -17,6 +17,7 @@ from actors.policy import LocalPolicy
 from actors.rerun_log.config import RerunConfig
 from actors.rerun_log.logger import RolloutLogger
 from distributed.config import TaskConfig
+from distributed.env_spec import spec_of
 from envs.factory import make_vector_env
 from learner.batch import PolicyWeights
 
@@ -41,7 +42,8 @@ class SimActor:
         self.task, self.actor_id, self.shard, self.store = task, actor_id, shard, store
         self.name = task.task_name
         env = make_vector_env(task.env.id, task.actors.envs_per_actor, **task.env.kwargs)
-        obs_dim, act_dim = env.single_observation_space.shape[0], env.single_action_space.shape[0]
+        spec = spec_of(env, task)
+        obs_dim, act_dim = spec.obs_dim, spec.act_dim
         self.rerun = None if rerun is None else RolloutLogger.for_env(rerun, actor_id, env)
         rng = np.random.default_rng(seed)
         self.loop = ActingLoop(
@@ -57,10 +59,12 @@ class SimActor:
                 chunk_size=task.actors.chunk_size,
                 source="sim",
                 actor_id=actor_id,
+                reward_dim=spec.reward_dim,
             ),
             warmup_steps=task.actors.warmup_steps,
             rng=rng,
             logger=self.rerun,
+            reward_vector=spec.reward_weights is not None,
         )
         self.loop.reset(seed=seed)
         self._stop = threading.Event()

@@ -16,7 +16,8 @@ SOURCES: tuple[Source, ...] = ("sim", "real", "demo")
 class TransitionBatch:
     """``B`` transitions from one actor.
 
-    ``action`` is always the normalised action in ``[-1, 1]``. ``terminated`` stops bootstrapping;
+    ``action`` is always the normalised action in ``[-1, 1]``. ``reward`` is ``(B,)``, or ``(B, k)`` for a
+    task whose learner has one critic head per objective. ``terminated`` stops bootstrapping;
     ``truncated`` (time limit) does not. ``discount`` is the factor applied to the bootstrap value
     (``gamma ** k`` for a ``k``-step return folded into ``reward``; ``gamma`` for 1-step).
     """
@@ -35,7 +36,7 @@ class TransitionBatch:
     def __len__(self) -> int:
         return int(self.reward.shape[0])
 
-    def validate(self, obs_dim: int | None = None, act_dim: int | None = None) -> None:
+    def validate(self, obs_dim: int | None = None, act_dim: int | None = None, reward_dim: int = 0) -> None:
         """Raise ``ValueError`` naming the field if shapes disagree or any value is not finite."""
         n = len(self)
         if self.source not in SOURCES:
@@ -44,7 +45,10 @@ class TransitionBatch:
             arr = getattr(self, name)
             if arr.ndim != 2 or arr.shape[0] != n or (want is not None and arr.shape[1] != want):
                 raise ValueError(f"{name} has shape {arr.shape}, expected ({n}, {want if want else 'D'})")
-        for name in ("reward", "terminated", "truncated", "discount", "policy_version"):
+        want_reward = (n, reward_dim) if reward_dim else (n,)
+        if self.reward.shape != want_reward:
+            raise ValueError(f"reward has shape {self.reward.shape}, expected {want_reward}")
+        for name in ("terminated", "truncated", "discount", "policy_version"):
             if getattr(self, name).shape != (n,):
                 raise ValueError(f"{name} has shape {getattr(self, name).shape}, expected ({n},)")
         for name in ("obs", "action", "reward", "next_obs", "discount"):

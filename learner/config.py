@@ -27,4 +27,7 @@ class AgentConfig(BaseModel):
     policy_delay: int = Field(2, ge=1, description="TD3: actor/target update every k critic updates")
     target_noise: float = Field(0.2, ge=0, description="TD3: std of target policy smoothing noise")
     target_noise_clip: float = Field(0.5, ge=0)
+    multi_objective: bool = Field(
+        False, description="one critic head per objective of the env's info['reward_vector'] (ship docking)"
+    )
     device: str = "cpu"

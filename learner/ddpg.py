@@ -1,8 +1,13 @@
-"""DDPG (Lillicrap et al. 2016) and TD3 (Fujimoto et al. 2018): one ``update`` per sampled batch."""
+"""DDPG (Lillicrap et al. 2016) and TD3 (Fujimoto et al. 2018): one ``update`` per sampled batch.
+
+Optionally with one critic head per reward objective (the ship thesis' multi-objective critic): the heads
+are combined by the objective weights into the synthetic value the actor maximises.
+"""
 
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,14 +50,24 @@ def td_target(
 class DDPGLearner:
     """Owns the actor, the critic(s), their targets and optimisers."""
 
-    def __init__(self, obs_dim: int, act_dim: int, cfg: AgentConfig, seed: int = 0) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        cfg: AgentConfig,
+        seed: int = 0,
+        reward_weights: Sequence[float] | None = None,
+    ) -> None:
         torch.manual_seed(seed)
         self.cfg, self.obs_dim, self.act_dim = cfg, obs_dim, act_dim
         self.device = torch.device(cfg.device)
+        weights = [1.0] if reward_weights is None else list(reward_weights)
+        self.reward_weights = torch.tensor(weights, dtype=torch.float32, device=self.device)
         n_critics = 2 if cfg.algo == "td3" else 1
         self.actor = Actor(obs_dim, act_dim, cfg.actor_hidden).to(self.device)
         self.critics = nn.ModuleList(
-            Critic(obs_dim, act_dim, cfg.critic_hidden, cfg.critic_action_layer) for _ in range(n_critics)
+            Critic(obs_dim, act_dim, cfg.critic_hidden, cfg.critic_action_layer, heads=len(weights))
+            for _ in range(n_critics)
         ).to(self.device)
         self.actor_target = copy.deepcopy(self.actor)  # hard copy at start
         self.critics_target = copy.deepcopy(self.critics)
@@ -67,42 +82,45 @@ class DDPGLearner:
         def t(x: NDArray[np.generic]) -> torch.Tensor:
             return torch.as_tensor(np.asarray(x, np.float32), device=self.device)
 
-        return t(b.obs), t(b.action), t(b.reward), t(b.next_obs), t(b.terminated), t(b.discount), t(b.weights)
+        rew = t(b.reward).reshape(len(b), -1)  # (B, heads)
+        return t(b.obs), t(b.action), rew, t(b.next_obs), t(b.terminated), t(b.discount), t(b.weights)
 
     def update(self, batch: SampleBatch) -> UpdateResult:
         """One critic step on the TD target and (every ``policy_delay`` for TD3) one actor step.
 
+        With objective heads every quantity is per head ``(B, H)`` and ``w`` (``reward_weights``) combines
+        them into the value the actor maximises; one head with ``w = [1]`` is plain DDPG/TD3.
         Raises ``FloatingPointError`` if a loss is NaN/Inf, before the bad gradient is applied.
         """
-        cfg = self.cfg
-        obs, act, rew, next_obs, term, disc, w = self._tensors(batch)
+        cfg, w_obj = self.cfg, self.reward_weights
+        obs, act, rew, next_obs, term, disc, w_is = self._tensors(batch)
         with torch.no_grad():
             next_act = self.actor_target(next_obs)
             if cfg.algo == "td3":
-                noise = (torch.randn_like(next_act) * cfg.target_noise).clamp(
-                    -cfg.target_noise_clip, cfg.target_noise_clip
+                noise = torch.randn_like(next_act) * cfg.target_noise
+                next_act = (next_act + noise.clamp(-cfg.target_noise_clip, cfg.target_noise_clip)).clamp(
+                    -1, 1
                 )
-                next_act = (next_act + noise).clamp(-1.0, 1.0)
-            next_q = torch.min(
-                torch.stack([c(next_obs, next_act)[:, 0] for c in self.critics_target]), 0
-            ).values
-            y = td_target(rew, disc, term, next_q)
-        qs = [c(obs, act)[:, 0] for c in self.critics]
-        critic_loss = sum((w * (q - y) ** 2).mean() for q in qs)
+            next_qs = torch.stack([c(next_obs, next_act) for c in self.critics_target])  # (C, B, H)
+            pick = (next_qs @ w_obj).argmin(0)  # the pessimistic twin (TD3); the only critic (DDPG)
+            next_q = next_qs[pick, torch.arange(len(batch))]
+            y = td_target(rew, disc[:, None], term[:, None], next_q)
+        qs = [c(obs, act) for c in self.critics]
+        critic_loss = sum((w_is * ((q - y) ** 2).sum(-1)).mean() for q in qs)
         self._step(self.critic_opt, critic_loss, self.critics, "critic")
 
         actor_loss = None
         self.updates += 1
         if cfg.algo == "ddpg" or self.updates % cfg.policy_delay == 0:
-            actor_loss_t = -self.critics[0](obs, self.actor(obs))[
-                :, 0
-            ].mean()  # deterministic policy gradient
+            actor_loss_t = -(
+                self.critics[0](obs, self.actor(obs)) @ w_obj
+            ).mean()  # deterministic policy gradient
             self._step(self.actor_opt, actor_loss_t, self.actor, "actor")
-            actor_loss = float(actor_loss_t.detach())
+            actor_loss = actor_loss_t.item()
             soft_update_(self.actor_target, self.actor, cfg.tau)
             soft_update_(self.critics_target, self.critics, cfg.tau)
-        td_abs = (qs[0] - y).abs().detach().cpu().numpy().astype(np.float32)
-        return UpdateResult(float(critic_loss.detach()), actor_loss, float(qs[0].mean().detach()), td_abs)
+        td_abs = ((qs[0] - y) @ w_obj).abs().detach().cpu().numpy().astype(np.float32)
+        return UpdateResult(critic_loss.item(), actor_loss, (qs[0] @ w_obj).mean().item(), td_abs)
 
     def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         if not torch.isfinite(loss):

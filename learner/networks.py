@@ -28,13 +28,15 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    """``Q(s, a)``; the action enters at hidden layer ``action_layer``.
+    """``Q(s, a)`` with ``heads`` outputs (one per reward objective); the action enters at ``action_layer``.
 
     ``action_layer=0`` concatenates state and action at the input (the MAV report); ``action_layer=1``
     feeds the action into the second layer (Lillicrap et al. and the ship thesis).
     """
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int], action_layer: int = 0) -> None:
+    def __init__(
+        self, obs_dim: int, act_dim: int, hidden: Sequence[int], action_layer: int = 0, heads: int = 1
+    ) -> None:
         super().__init__()
         if not 0 <= action_layer < len(hidden):
             raise ValueError(f"action_layer must be in [0, {len(hidden) - 1}], got {action_layer}")
@@ -44,10 +46,10 @@ class Critic(nn.Module):
             nn.Linear(widths[i] + (act_dim if i == action_layer else 0), widths[i + 1])
             for i in range(len(hidden))
         )
-        self.out = nn.Linear(hidden[-1], 1)
+        self.out = nn.Linear(hidden[-1], heads)
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """Q-values, shape ``(B, 1)``."""
+        """Q-values, shape ``(B, heads)``."""
         x = obs
         for i, layer in enumerate(self.layers):
             if i == self.action_layer:

@@ -118,3 +118,24 @@ def test_state_dict_round_trip_restores_everything():
     assert (b.updates, b.version) == (3, 1)
     ra, rb = a.update(_batch(seed=5)), b.update(_batch(seed=5))
     assert ra.critic_loss == pytest.approx(rb.critic_loss, rel=1e-6)
+
+
+def test_objective_heads_have_their_own_targets_and_the_actor_climbs_the_weighted_sum():
+    weights = [2.0, 0.5]
+    cfg = AgentConfig(
+        actor_hidden=(8,), critic_hidden=(8, 8), critic_lr=1e-12
+    )  # critic ~fixed for the actor step
+    learner = DDPGLearner(3, 2, cfg, reward_weights=weights)
+    rng = np.random.default_rng(0)
+    b = _batch(reward=rng.standard_normal((4, 2)).astype(np.float32))
+    with torch.no_grad():
+        obs, nobs, act = (torch.as_tensor(x) for x in (b.obs, b.next_obs, b.action))
+        next_q = learner.critics_target[0](nobs, learner.actor_target(nobs)).numpy()
+        q = learner.critics[0](obs, act).numpy()
+        q_pi = learner.critics[0](obs, learner.actor(obs)).numpy()
+    assert q.shape == (4, 2)
+    y = b.reward + (b.discount * (1.0 - b.terminated))[:, None] * next_q  # one TD target per objective
+    result = learner.update(b)
+    assert result.critic_loss == pytest.approx(np.mean(((q - y) ** 2).sum(1)), rel=1e-5)
+    assert result.actor_loss == pytest.approx(-np.mean(q_pi @ np.array(weights)), rel=1e-4)
+    np.testing.assert_allclose(result.td_abs, np.abs((q - y) @ np.array(weights)), rtol=1e-5)

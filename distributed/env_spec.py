@@ -1,0 +1,48 @@
+"""What the replay and the learner must know about a task's env: its sizes and reward objectives."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from gymnasium.vector import VectorEnv
+
+from distributed.config import TaskConfig
+from envs.factory import make_vector_env
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """Sizes of one task; ``reward_weights`` is set when the learner has one critic head per objective."""
+
+    obs_dim: int
+    act_dim: int
+    reward_weights: tuple[float, ...] | None = None
+
+    @property
+    def reward_dim(self) -> int:
+        """0 for a scalar reward, else the number of objectives."""
+        return 0 if self.reward_weights is None else len(self.reward_weights)
+
+    def table(self) -> tuple[int, ...]:
+        """The replay table spec: ``(obs_dim, act_dim, reward_dim)``."""
+        return (self.obs_dim, self.act_dim, self.reward_dim)
+
+
+def spec_of(env: VectorEnv, task: TaskConfig) -> EnvSpec:
+    """Read the spec off a built env; ``multi_objective`` needs an env that exposes objective weights."""
+    weights = None
+    if task.agent.multi_objective:
+        inner = getattr(env, "task", None)
+        if inner is None or not hasattr(inner, "objective_weights"):
+            raise ValueError(f"agent.multi_objective: {task.env.id} reports no reward objectives")
+        weights = tuple(float(w) for w in inner.objective_weights)
+    return EnvSpec(env.single_observation_space.shape[0], env.single_action_space.shape[0], weights)
+
+
+def env_spec(task: TaskConfig) -> EnvSpec:
+    """Build one copy of ``task``'s env just to read its spec."""
+    env = make_vector_env(task.env.id, 1, **task.env.kwargs)
+    try:
+        return spec_of(env, task)
+    finally:
+        env.close()
