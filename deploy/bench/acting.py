@@ -78,10 +78,13 @@ def acting(s: ActingSizes) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for env_id, n in s.envs:
         task = _task(env_id, n)
+        before = local_steps_per_s(task, s.seconds)
+        ray_1, ray_2 = (ray_steps_per_s(task, k, s.seconds) for k in (1, 2))
         out[env_id] = {
             "envs_per_actor": n,
-            "local_per_s": local_steps_per_s(task, s.seconds),
-            "ray_1_actor_per_s": ray_steps_per_s(task, 1, s.seconds),
-            "ray_2_actors_per_s": ray_steps_per_s(task, 2, s.seconds),
+            # best of a run before and one after the Ray runs: the driver's share of a busy box varies
+            "local_per_s": max(before, local_steps_per_s(task, s.seconds)),
+            "ray_1_actor_per_s": ray_1,
+            "ray_2_actors_per_s": ray_2,
         }
     return out

@@ -50,7 +50,7 @@ def watch(
     log = log_path.open("w")
     t0 = time.monotonic()
     proc = subprocess.Popen(cmd, cwd=PROJECT_ROOT, stdout=log, stderr=subprocess.STDOUT)
-    seen, best, hit = 0, None, None
+    seen, best, hit, last = 0, None, None, {}
     try:
         while proc.poll() is None and hit is None and time.monotonic() - t0 < cap_s + GRACE_S:
             time.sleep(0.25)
@@ -61,6 +61,7 @@ def watch(
                 if ret is None:
                     continue
                 best = ret if best is None else max(best, ret)
+                last = {"last_eval_run_s": line["t"], "last_eval_env_steps": line["env_steps"]}
                 if ret >= RETURN_THRESHOLD and hit is None:
                     hit = {
                         "wall_s": time.monotonic() - t0,
@@ -74,7 +75,7 @@ def watch(
     if hit is None and proc.returncode not in (0, -signal.SIGTERM):
         tail = "\n".join(log_path.read_text().splitlines()[-20:])
         raise RuntimeError(f"{cmd[2]} exited with {proc.returncode}:\n{tail}")
-    return {"reached": hit is not None, **(hit or {}), "best_eval_return": best}
+    return {"reached": hit is not None, **(hit or last), "best_eval_return": best}
 
 
 def _stop(proc: subprocess.Popen) -> None:

@@ -74,8 +74,10 @@ def _learning_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
     def cell(side: dict[str, Any]) -> str:
         if not side["reached"]:
             best = side["best_eval_return"]
+            if best is None:
+                return "not reached (no eval)"
             return (
-                f"not reached in {r['cap_s']:.0f} s (best {best:.0f})" if best is not None else "not reached"
+                f"not reached in {r['cap_s']:.0f} s ({side['last_eval_env_steps']:,} steps, best {best:.0f})"
             )
         return f"{side['wall_s']:.0f} s ({side['env_steps']:,} steps)"
 
