@@ -35,6 +35,7 @@ class ActorConfig(_Strict):
     )
     noise: NoiseConfig = NoiseConfig()
     max_inflight_inserts: int = Field(4, ge=1)
+    weight_poll_s: float = Field(0.05, ge=0, description="ask for newer weights at most this often")
     cpus_per_actor: float = Field(0.5, ge=0)
 
 

@@ -72,6 +72,7 @@ class SimActor:
         self._inflight: list[Any] = []
         self._weights_request: Any = None
         self._weights_fetch: Any = None
+        self._next_poll = 0.0
 
     def run(self, max_seconds: float | None = None) -> int:
         """Act until :meth:`stop` (or ``max_seconds``); returns env steps taken so far."""
@@ -84,7 +85,9 @@ class SimActor:
             while not self._stop.is_set() and (deadline is None or time.monotonic() < deadline):
                 for batch in self.loop.step():
                     self._insert(batch)
-                self._poll_weights()
+                if time.monotonic() >= self._next_poll:  # one round trip per interval, not per step
+                    self._next_poll = time.monotonic() + self.task.actors.weight_poll_s
+                    self._poll_weights()
         except Exception:
             self._failed = True
             raise
