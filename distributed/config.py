@@ -63,6 +63,7 @@ class LearnerLoopConfig(_Strict):
         description="hold the learner to this many updates per env step (None = as fast as possible)",
     )
     torch_threads: int = Field(1, ge=1)
+    prefetch_batches: int = Field(4, ge=1, description="batches per replay round trip (one more in flight)")
 
 
 class RunConfig(_Strict):

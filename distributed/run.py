@@ -49,7 +49,6 @@ class _Task:
     spec: EnvSpec
     actors: list[Any] = field(default_factory=list)
     runs: dict[int, Any] = field(default_factory=dict)
-    pending: list[Any] | None = None
     eval_ref: Any = None
     eval_return: float | None = None
     best_return: float = -math.inf
@@ -109,13 +108,18 @@ class Trainer:
             for k in range(rc.shards)
         ]
         self.store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1).remote()
-        self.replay = ReplayClient(self.shards, self.cfg.run.call_timeout_s, seed=self.cfg.run.seed)
+        self.replay = ReplayClient(
+            self.shards,
+            self.cfg.run.call_timeout_s,
+            seed=self.cfg.run.seed,
+            prefetch=self.cfg.learner.prefetch_batches,
+        )
         for task in self.tasks.values():
             self._publish(task)
             for i in range(task.cfg.actors.num_actors):
                 task.actors.append(self._make_actor(task, i))
                 task.runs[i] = task.actors[i].run.remote()
-        self.rig = RigHandle.launch(self.cfg, self.shards[0], self.store)  # None without cfg.rig
+        self.rig = RigHandle.launch(self.cfg, self.shards[0], self.store, self.rerun_cfg)  # None: no rig
 
     def _make_actor(self, task: _Task, i: int) -> Any:
         seed = self.cfg.run.seed * 10_007 + 97 * i + 7919 * task.restarts + int(self.elapsed_before)
@@ -158,14 +162,10 @@ class Trainer:
 
     def _learn(self, task: _Task, env_steps: int) -> bool:
         """One update for ``task`` if replay allows it; returns whether an update happened."""
-        if task.pending is None:
-            task.pending = self.replay.request(task.name, task.cfg.agent.batch_size)
         try:
-            batch = self.replay.collect(task.pending)
-            task.pending = self.replay.request(task.name, task.cfg.agent.batch_size)  # prefetch the next one
+            batch = self.replay.next_batch(task.name, task.cfg.agent.batch_size)
         except REMOTE_ERRORS as e:  # a shard restarting: it comes back with its data, ask again later
             log.warning("replay did not answer a sample (%s); retrying", type(e).__name__)
-            task.pending = None
             return False
         if batch is None:
             return False

@@ -116,6 +116,16 @@ class ReplayShard:
         """A batch from ``task``'s table, or ``None`` while the rate limiter holds sampling back."""
         return self._table(task).sample(batch_size, self.rng)
 
+    def sample_many(self, task: str, batch_size: int, count: int) -> list[SampleBatch]:
+        """Up to ``count`` batches in one call (fewer, possibly none, when the rate limiter stops it)."""
+        out = []
+        for _ in range(count):
+            batch = self.sample(task, batch_size)
+            if batch is None:
+                break
+            out.append(batch)
+        return out
+
     def update_priorities(self, task: str, keys: NDArray[np.int64], td_abs: NDArray[np.floating]) -> int:
         """Forward priority updates to ``task``'s table."""
         return self._table(task).update_priorities(keys, td_abs)

@@ -47,20 +47,8 @@ def _updates_per_s(
     return run(s.updates)
 
 
-def _remote_sampler(client: ReplayClient, batch_size: int) -> Callable[[], SampleBatch | None]:
-    """``Trainer._learn``'s pattern: collect the prefetched request, send the next one at once."""
-    pending = [client.request(TASK, batch_size)]
-
-    def next_batch() -> SampleBatch | None:
-        batch = client.collect(pending[0])
-        pending[0] = client.request(TASK, batch_size)
-        return batch
-
-    return next_batch
-
-
 def learner_updates(s: LearnerSizes) -> dict[str, Any]:
-    """Updates/s of the Pendulum config's learner, replay remote (1 shard, prefetch 1) vs in-process."""
+    """Updates/s of the Pendulum config's learner: replay remote (1 shard, sampled as a run does) vs local."""
     cfg = pendulum_config("replay.samples_per_insert=null", "replay.persist=false", "replay.min_size=1")
     agent, rc = cfg.agent, cfg.replay
     torch.set_num_threads(cfg.learner.torch_threads)
@@ -70,7 +58,7 @@ def learner_updates(s: LearnerSizes) -> dict[str, Any]:
     local.insert(TASK, data)
     remote = ray.remote(ReplayShard).options(num_cpus=0).remote(specs, rc)
     ray.get(remote.insert.remote(TASK, data))
-    client = ReplayClient([remote], cfg.run.call_timeout_s)
+    client = ReplayClient([remote], cfg.run.call_timeout_s, prefetch=cfg.learner.prefetch_batches)
     client.refresh()
     learner = DDPGLearner(*PENDULUM_DIMS, agent)
     best_local = best_remote = 0.0
@@ -80,7 +68,7 @@ def learner_updates(s: LearnerSizes) -> dict[str, Any]:
                 best_local, _updates_per_s(lambda: local.sample(TASK, agent.batch_size), learner, s)
             )
             best_remote = max(
-                best_remote, _updates_per_s(_remote_sampler(client, agent.batch_size), learner, s)
+                best_remote, _updates_per_s(lambda: client.next_batch(TASK, agent.batch_size), learner, s)
             )
     finally:
         ray.kill(remote)

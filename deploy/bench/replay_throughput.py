@@ -8,6 +8,7 @@ from typing import Any
 import ray
 
 from deploy.bench.common import MAV_DIMS, TASK, ratio_row, synthetic_batch, timed, timed_pipelined
+from distributed.replay_client import ReplayClient
 from distributed.replay_config import ReplayConfig
 from distributed.shard import ReplayShard
 
@@ -23,6 +24,7 @@ class ReplaySizes:
     chunk: int = 64  # rows per insert call (the actors' default chunk_size)
     batch: int = 128  # rows per sample call (the Pendulum learner's batch)
     window: int = 4  # calls in flight (the sim actors' max_inflight_inserts)
+    prefetch: int = 4  # batches per round trip, as the learner's ReplayClient asks (learner.prefetch_batches)
     capacity: int = 100_000
 
 
@@ -52,8 +54,12 @@ def replay_throughput(s: ReplaySizes) -> dict[str, Any]:
         return timed_pipelined(lambda: getattr(remote, m).remote(*a), calls, s.window)
 
     try:
-        ray_insert, ray_sample = _measure(remote, call_remote, s)
+        ray_insert, single_sample = _measure(remote, call_remote, s)
         floor_s = timed_pipelined(remote.counts.remote, s.sample_calls, s.window)
+        client = ReplayClient([remote], timeout_s=60, prefetch=s.prefetch)
+        client.refresh()
+        client_s = timed(lambda: client.next_batch(TASK, s.batch), s.sample_calls)
+        ray_sample = s.sample_calls * s.batch / client_s
     finally:
         ray.kill(remote)
     return {
@@ -66,6 +72,8 @@ def replay_throughput(s: ReplaySizes) -> dict[str, Any]:
         "insert_ray_per_s": ray_insert,
         "insert_local_per_s": local_insert,
         "insert_ratio": ray_insert / local_insert,
+        "sample_single_call_per_s": single_sample,
+        "sample_prefetch": s.prefetch,
         "sample_ray_per_s": ray_sample,
         "sample_local_per_s": local_sample,
         **{f"sample_{k}": v for k, v in ratio_row(ray_sample, local_sample, SAMPLE_GOAL).items()},

@@ -26,11 +26,19 @@ def _replay_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
             "-",
         ),
         (
-            f"replay sample rows/s ({r['sample_batch']}-row calls, {r['calls_in_flight']} in flight)",
+            f"replay sample rows/s ({r['sample_batch']}-row batches, {r['sample_prefetch']} per round trip)",
             _n(r["sample_ray_per_s"]),
             _n(r["sample_local_per_s"]),
             f"{r['sample_ratio']:.2f}x",
             *_goal(r, "sample_"),
+        ),
+        (
+            f"  one {r['sample_batch']}-row sample per call, {r['calls_in_flight']} in flight",
+            _n(r["sample_single_call_per_s"]),
+            _n(r["sample_local_per_s"]),
+            f"{r['sample_single_call_per_s'] / r['sample_local_per_s']:.2f}x",
+            "-",
+            "-",
         ),
         ("  Ray round trip floor, ms/call (pipelined ping)", f"{r['call_floor_ms']:.2f}", "", "", "", ""),
     ]
@@ -40,7 +48,7 @@ def _learner_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
     hidden = "-".join(map(str, r["hidden"]))
     return [
         (
-            f"learner updates/s ({hidden}, batch {r['batch']}, 1 shard, prefetch 1)",
+            f"learner updates/s ({hidden}, batch {r['batch']}, 1 shard, ReplayClient)",
             _n(r["updates_ray_per_s"]),
             _n(r["updates_local_per_s"]),
             f"{r['ratio']:.2f}x",

@@ -43,12 +43,13 @@ def test_two_shards_are_sampled_together_and_priorities_routed(ray_local):
     shards = [RemoteShard.options(num_cpus=0).remote(SPECS, cfg, shard=k) for k in range(2)]
     ray.get(shards[0].insert.remote("mav", make_batch(100, start=0)), timeout=30)
     ray.get(shards[1].insert.remote("mav", make_batch(300, start=1000)), timeout=30)
-    client = ReplayClient(shards, timeout_s=30, seed=0)
+    client = ReplayClient(shards, timeout_s=30, seed=0, prefetch=3)
     client.refresh()
     assert client.sizes == {"mav": [100, 300]} and client.inserted == {"mav": 400}
-    rewards = np.concatenate([client.collect(client.request("mav", 200)).reward for _ in range(20)])
+    rewards = np.concatenate([client.next_batch("mav", 200).reward for _ in range(20)])
     assert np.mean(rewards >= 1000) == pytest.approx(0.75, abs=0.05)
-    b = client.collect(client.request("mav", 50))
+    b = client.next_batch("mav", 50)
+    assert len(b) == 50
     client.update_priorities("mav", b.keys, np.full(len(b), 5.0))
     prios = ray.get([s.__ray_call__.remote(lambda self: self.tables["mav"].max_priority) for s in shards])
     assert all(p > 1.0 for p in prios)
