@@ -18,12 +18,15 @@ SCALARS = ("critic_loss", "actor_loss", "mean_q", "td_error", "version", "update
 
 
 def run_blueprint(cfg: ExperimentConfig) -> Any:
-    """The blueprint for this run's sim actors (ids as ``distributed.run`` names them)."""
+    """The blueprint for this run's sim actors (ids as ``distributed.run`` names them) and its rig, whose
+    MAV shares the sim MAVs' 3-D scene."""
     actors = {
         f"{t.task_name}-sim-{i}": scene_kind(t.env.id)
         for t in cfg.all_tasks()
         for i in range(t.actors.num_actors)
     }
+    if cfg.rig is not None and cfg.rig.enabled:
+        actors[cfg.rig.actor_id] = "mav"
     return make_blueprint(actors, cfg.rerun.env_indices)
 
 

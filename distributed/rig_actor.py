@@ -25,6 +25,8 @@ import torch
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
+from actors.rerun_log.config import RerunConfig
+from actors.rerun_log.rig_scene import rig_logger
 from distributed.config import ExperimentConfig, TaskConfig
 from distributed.rig_config import RigConfig
 from envs.mav.config import MavConfig
@@ -51,9 +53,13 @@ def rig_task(cfg: ExperimentConfig) -> TaskConfig:
 
 
 class RigActor:
-    """Owns the rig (or its emulator): mocap source, serial link, :class:`RigEnv`, spool and sender."""
+    """Owns the rig (or its emulator): mocap source, serial link, :class:`RigEnv`, spool and sender; logs
+    every step into the run's recording under ``actors/<rig.actor_id>`` when given ``rerun_cfg``."""
 
-    def __init__(self, task: TaskConfig, rig: RigConfig, shard: Any, store: Any, seed: int) -> None:
+    def __init__(
+        self, task: TaskConfig, rig: RigConfig, shard: Any, store: Any, seed: int,
+        rerun_cfg: RerunConfig | None = None,
+    ) -> None:  # fmt: skip
         torch.set_num_threads(1)
         self.task_name, self.rig, self.shard, self.store = task.task_name, rig, shard, store
         self._stop, self._go, self._lock = threading.Event(), threading.Event(), threading.Lock()
@@ -63,12 +69,12 @@ class RigActor:
         self.last: EpisodeReport | None = None
         self._parts = contextlib.ExitStack()
         try:
-            self.hw = self._open(task, seed)
+            self.hw = self._open(task, seed, rerun_cfg)
         except BaseException:
             self._parts.close()
             raise
 
-    def _open(self, task: TaskConfig, seed: int) -> HardwareActor:
+    def _open(self, task: TaskConfig, seed: int, rerun_cfg: RerunConfig | None) -> HardwareActor:
         rig, parts = self.rig, self._parts
         mocap = parts.enter_context(UdpMocapSource(port=0 if rig.emulate else rig.mocap_port))
         port = rig.serial_port
@@ -86,6 +92,7 @@ class RigActor:
         spool = TransitionSpool(Path(rig.spool_dir), rig.actor_id)
         parts.callback(spool.close)
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+        logger = None if rerun_cfg is None else rig_logger(rerun_cfg, rig.actor_id, mav, env.goal)
         hw = HardwareActor(
             env,
             LocalPolicy(obs_dim, act_dim, task.agent.actor_hidden),
@@ -104,6 +111,7 @@ class RigActor:
             SpoolSender(spool, self._send),
             self._get_if_newer,
             weights_timeout_s=rig.weights_timeout_s,
+            logger=logger,
         )
         parts.callback(hw.close)  # closed first: idles the rig and stops the sender
         return hw
@@ -191,20 +199,25 @@ class RigHandle:
     """The driver's side: one rig actor (``max_restarts=0``: a human decides when to fly again), polled
     without blocking; if it dies the run goes on without it."""
 
-    def __init__(self, cfg: ExperimentConfig, shard: Any, store: Any) -> None:
+    def __init__(
+        self, cfg: ExperimentConfig, shard: Any, store: Any, rerun_cfg: RerunConfig | None = None
+    ) -> None:
         assert cfg.rig is not None
         self.name = cfg.rig.actor_id
         self.actor = RemoteRigActor.options(
             num_cpus=0, resources={"rig": 1}, max_restarts=0, max_task_retries=0, name=f"rig-{self.name}"
-        ).remote(rig_task(cfg), cfg.rig, shard, store, cfg.run.seed)
+        ).remote(rig_task(cfg), cfg.rig, shard, store, cfg.run.seed, rerun_cfg)
         self._ref = self.actor.start.remote()
         self.last: dict[str, Any] = {"flying": False, "episodes": 0}
         self.dead: str | None = None
 
     @classmethod
-    def launch(cls, cfg: ExperimentConfig, shard: Any, store: Any) -> RigHandle | None:
-        """A handle if ``cfg.rig`` is set and enabled, else None. Always one shard, so its keys dedupe."""
-        return cls(cfg, shard, store) if cfg.rig is not None and cfg.rig.enabled else None
+    def launch(
+        cls, cfg: ExperimentConfig, shard: Any, store: Any, rerun_cfg: RerunConfig | None = None
+    ) -> RigHandle | None:
+        """A handle if ``cfg.rig`` is set and enabled, else None. Always one shard, so its keys dedupe;
+        ``rerun_cfg`` is the run's resolved rerun config (None: the rig does not log)."""
+        return cls(cfg, shard, store, rerun_cfg) if cfg.rig is not None and cfg.rig.enabled else None
 
     def poll(self) -> dict[str, Any]:
         """The newest status the rig answered (never waits), with ``dead`` set once the actor died."""

@@ -11,6 +11,7 @@ import concurrent.futures as cf
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -27,6 +28,16 @@ Act = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """Chooses the action in [-1, 1]^4 from the normalised and the raw observation (policy, script, pilot)."""
 
 
+class StepLogger(Protocol):
+    """Where every real step is logged (``actors.rerun_log.rig_scene.rig_logger``); must never raise."""
+
+    def log_single(self, *step: Any) -> None:
+        """Log (obs, action, reward, terminated, truncated, info, version) of one step."""
+
+    def close(self) -> Any:
+        """Flush and close."""
+
+
 @dataclass(frozen=True)
 class EpisodeReport:
     """What one real episode did."""
@@ -41,9 +52,10 @@ class EpisodeReport:
 
 def fly_episode(
     env: RigEnv, act: Act, chunker: TransitionChunker, store: Callable[[list[TransitionBatch]], None],
-    version: int,
+    version: int, logger: StepLogger | None = None,
 ) -> EpisodeReport:  # fmt: skip
-    """Fly one episode of ``env`` with ``act``; every batch the chunker completes goes to ``store``."""
+    """Fly one episode of ``env`` with ``act``; every batch the chunker completes goes to ``store``; every
+    step goes to ``logger`` (which never raises) after the transition is stored."""
     obs, info = env.reset()
     steps, total, max_overrun = 0, 0.0, 0.0
     terminated = truncated = False
@@ -56,6 +68,8 @@ def fly_episode(
                 np.array([terminated]), np.array([truncated]), version,
             )
         )  # fmt: skip
+        if logger is not None:
+            logger.log_single(obs, action, reward, terminated, truncated, info, version)
         obs, steps, total = next_obs, steps + 1, total + reward
         max_overrun = max(max_overrun, info["overrun_s"])
     store(chunker.flush())
@@ -63,7 +77,8 @@ def fly_episode(
 
 
 class HardwareActor:
-    """Runs :class:`RigEnv` episodes; ``weights_timeout_s`` bounds the between-episode weight refresh."""
+    """Runs :class:`RigEnv` episodes; ``weights_timeout_s`` bounds the between-episode weight refresh.
+    ``logger`` (optional, closed by :meth:`close`) gets every step."""
 
     def __init__(
         self,
@@ -76,16 +91,17 @@ class HardwareActor:
         get_if_newer: GetIfNewer,
         *,
         weights_timeout_s: float = 2.0,
+        logger: StepLogger | None = None,
     ) -> None:
         self.env, self.policy, self.noise, self.chunker = env, policy, noise, chunker
         self.spool, self.sender, self.get_if_newer = spool, sender, get_if_newer
-        self.weights_timeout_s = weights_timeout_s
+        self.weights_timeout_s, self.logger = weights_timeout_s, logger
         self._pool = cf.ThreadPoolExecutor(1, thread_name_prefix="weights")
         self._fetch: cf.Future[PolicyWeights | None] | None = None
 
     def run_episode(self) -> EpisodeReport:
         """Fly one episode (operator-gated reset included), spool its transitions, then refresh weights."""
-        report = fly_episode(self.env, self._act, self.chunker, self._spool, self.policy.version)
+        report = fly_episode(self.env, self._act, self.chunker, self._spool, self.policy.version, self.logger)
         self.noise.reset(np.ones(1, bool))
         self.refresh_weights()
         return report
@@ -118,9 +134,11 @@ class HardwareActor:
         return True
 
     def close(self) -> None:
-        """Idle the rig and stop the background threads (unsent batches stay in the spool)."""
+        """Idle the rig, stop the background threads (unsent batches stay in the spool), close the logger."""
         self.env.close()
         self.sender.close()
+        if self.logger is not None:
+            self.logger.close()
         self._pool.shutdown(wait=False, cancel_futures=True)
 
     def _act(self, obs: np.ndarray, obs_raw: np.ndarray) -> np.ndarray:

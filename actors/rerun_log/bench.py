@@ -1,6 +1,6 @@
 """Cost of rollout logging: the same ActingLoop run with logging off, at the defaults, and on every episode.
 
-``python -m actors.rerun_log.bench [--quick]`` prints one table. Each run covers two
+``python -m actors.rerun_log.bench [--quick] [--env ENV ...]`` prints one table. Each run covers two
 full ``every_k_episodes`` cycles of env 0 (one with ``--quick``), so the default subsampling averages
 out as it does in a long run.
 """
@@ -68,6 +68,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="one every_k cycle instead of two")
     parser.add_argument("--envs-per-actor", type=int, default=4)
+    parser.add_argument("--env", action="append", choices=list(ENVS), help="only these envs (repeatable)")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     defaults = RerunConfig()
@@ -78,7 +79,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     print("| --- | --- | --- | --- | --- |")
     with tempfile.TemporaryDirectory() as tmp:
-        for env_id, episode_steps in ENVS.items():
+        for env_id in args.env or list(ENVS):
+            episode_steps = ENVS[env_id]
             steps = cycles * defaults.every_k_episodes * episode_steps
             n = args.envs_per_actor
             cfg = RerunConfig(recording_id="bench", rrd_dir=tmp)
