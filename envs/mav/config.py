@@ -61,6 +61,9 @@ class AirframeConfig(FrozenConfig):
     delta_0_deg: tuple[float, float] = (0.0, 0.0)  # servo neutral offsets, left, right
     beta_n_s_per_m_hz: tuple[NonNeg, NonNeg, NonNeg] = (2.08e-3, 2.0e-4, 1.0e-3)  # per wing
     drag_area_m2: NonNeg = 2e-3  # C_D A of the body
+    # body and idle-wing rotational drag, present whether or not the wings flap (the spec is silent;
+    # calibrate from the motors-off hanging log, spec §4.3). Small against the flapping damping in flight
+    rot_damping_n_m_s: tuple[NonNeg, NonNeg, NonNeg] = (1e-5, 1e-5, 1e-5)
     air_density_kg_m3: PositiveFloat = 1.2
     h_below_m: NonNeg = 0.05  # lowest point below the CoM (floor contact)
 
@@ -142,7 +145,8 @@ class ActionConfig(FrozenConfig):
 
 
 class DisturbanceConfig(FrozenConfig):
-    """Constant external force (world) and moment (body) when randomisation is off."""
+    """Constant external force (world: drafts) and trim moment (body, at hover thrust; it scales with the
+    total thrust, so it vanishes with the wings idle) when randomisation is off."""
 
     force_n: Vec3 = (0.0, 0.0, 0.0)
     moment_n_m: Vec3 = (0.0, 0.0, 0.0)
@@ -168,6 +172,7 @@ class RandomisationConfig(FrozenConfig):
     delta_0_offset_deg: Span = (-2.0, 2.0)  # per wing
     beta_scale: Span = (0.5, 2.0)  # log-uniform, each axis
     drag_area_scale: Span = (0.5, 2.0)
+    rot_damping_scale: Span = (0.5, 2.0)  # each axis
     string_stiffness_n_per_m: Span = (100.0, 400.0)
     string_damping_ratio: Span = (0.1, 0.5)
     string_length_offset_m: Span = (-0.02, 0.02)
@@ -187,7 +192,8 @@ class RandomisationConfig(FrozenConfig):
         for name in must_be_positive:
             if getattr(self, name)[0] <= 0.0:
                 raise ValueError(f"{name}: lower bound must be > 0, got {getattr(self, name)}")
-        must_be_non_negative = ("r_sag", "drag_area_scale", "string_damping_ratio", "disturbance_force_n")
+        must_be_non_negative = ("r_sag", "drag_area_scale", "rot_damping_scale", "string_damping_ratio")
+        must_be_non_negative += ("disturbance_force_n",)
         must_be_non_negative += ("disturbance_moment_n_m", "action_latency_s", "mocap_latency_s")
         must_be_non_negative += ("sigma_pos_m", "sigma_rot_rad")
         for name in must_be_non_negative:

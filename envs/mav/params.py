@@ -37,12 +37,13 @@ class MavParams:
     delta_0: Array  # (2, N) rad
     beta: Array  # (3, N) flapping counter-force per wing, N s / (m Hz)
     drag_area: Array
+    rot_damping: Array  # (3, N) body rotational damping, N m s / rad
     string_k: Array
     string_c: Array  # damping, N s / m, from the damping ratio
     string_length: Array
     attach_height: Array
     force_dist: Array  # (3, N) world
-    moment_dist: Array  # (3, N) body
+    moment_dist: Array  # (3, N) body, at hover thrust (trim error; scales with thrust)
     action_latency: NDArray[np.int64]  # substeps
     mocap_latency: NDArray[np.int64]  # mocap ticks
     sigma_pos: Array
@@ -59,7 +60,7 @@ class MavParams:
 
 
 _WING = {"com_offset", "c1", "c2", "freq_gain", "delta_0"}
-_VEC3 = {"inertia", "beta", "force_dist", "moment_dist"}
+_VEC3 = {"inertia", "beta", "rot_damping", "force_dist", "moment_dist"}
 
 
 def _shape(name: str, n: int) -> tuple[int, ...]:
@@ -111,6 +112,7 @@ def _fill(p: MavParams, cfg: MavConfig, rows: NDArray[np.bool_], rng: np.random.
     beta_scale = 1.0 if rng is None else np.exp(draw(log_beta, 3))
     p.beta[:, rows] = np.asarray(a.beta_n_s_per_m_hz)[:, None] * beta_scale
     p.drag_area[rows] = a.drag_area_m2 * scale(r.drag_area_scale)
+    p.rot_damping[:, rows] = np.asarray(a.rot_damping_n_m_s)[:, None] * scale(r.rot_damping_scale, 3)
     s = cfg.string
     p.string_k[rows] = k = absolute(r.string_stiffness_n_per_m, s.stiffness_n_per_m)
     zeta = absolute(r.string_damping_ratio, s.damping_ratio)

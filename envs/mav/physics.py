@@ -88,6 +88,7 @@ class MavPhysics:
         self._r_att = (-p.com_offset[0], -p.com_offset[1], p.attach_height)
         self._drag = 0.5 * a.air_density_kg_m3 * p.drag_area
         self._inv_mass = 1.0 / p.mass
+        self._trim_per_thrust = p.moment_dist / (p.mass * self.g)  # trim moment at hover thrust
         self._floor_k = room.floor_stiffness_n_per_m
         self._floor_c = 2.0 * room.floor_damping_ratio * np.sqrt(room.floor_stiffness_n_per_m * p.mass)
 
@@ -125,7 +126,7 @@ class MavPhysics:
         acc[2] += (
             self._floor_k * penetration - self._floor_c * np.where(penetration > 0.0, v[2], 0.0)
         ) * self._inv_mass
-        torque = moment_b + moment_t + p.moment_dist
+        torque = moment_b + moment_t - p.rot_damping * s.w
         # the gyroscopic term at the midpoint rate (one predictor step): explicit Euler on w x Jw
         # pumps energy into fast tumbles; this keeps the error O(dt^3) per substep for the cost of a cross
         w_mid = s.w + (0.5 * dt) * (torque - self._gyro(s.w)) / p.inertia
@@ -143,7 +144,8 @@ class MavPhysics:
         return np.array(_cross((w[0], w[1], w[2]), (jw[0], jw[1], jw[2])))
 
     def _wing_loads(self, rot: Array) -> tuple[Array, Array]:
-        """Thrust plus flapping counter-force of both wings: body force and moment about the CoM."""
+        """Thrust plus flapping counter-force of both wings: body force and moment about the CoM, including
+        the trim disturbance moment (``moment_dist`` at hover thrust, zero with the wings idle)."""
         s, p = self.state, self.params
         thrust = np.maximum(p.c1 * s.f + p.c2, 0.0)
         tilt = self.cfg.airframe.kappa * s.delta
@@ -157,6 +159,7 @@ class MavPhysics:
         m = _cross(r, (fx, fy, fz))
         force = np.array([fx[0] + fx[1], fy[0] + fy[1], fz[0] + fz[1]])
         moment = np.array([m[0][0] + m[0][1], m[1][0] + m[1][1], m[2][0] + m[2][1]])
+        moment += self._trim_per_thrust * (thrust[0] + thrust[1])  # unmodelled trim: scales with thrust
         return force, moment
 
     def _string(self, rot: Array) -> tuple[Array, Array, Array]:

@@ -25,13 +25,16 @@ Array = NDArray[np.float64]
 @dataclass
 class InitialState:
     """Start of an episode for ``n`` envs: pose, velocity, body rates (component-major) and PPM (n, 4).
-    Motors start at the steady frequency of ``ppm`` and the wings at their commanded tilt."""
+    Motors start at the steady frequency of ``ppm`` and the wings at their commanded tilt. With
+    ``hang_xy`` (2, n) set, ``p`` and ``q`` are ignored: each env starts hanging at rest on its own
+    (randomised) string, see :meth:`MavSim.hanging_pose`."""
 
-    p: Array
-    q: Array
+    p: Array | None
+    q: Array | None
     v: Array
     w: Array
     ppm: Array
+    hang_xy: Array | None = None
 
 
 @dataclass
@@ -70,17 +73,16 @@ class MavSim:
         sample(self.params, self.cfg, rows, rng)
         self.physics.refresh()
         s = self.state
-        s.p[:, rows], s.q[:, rows], s.v[:, rows], s.w[:, rows] = init.p, init.q, init.v, init.w
+        p, q = (init.p, init.q) if init.hang_xy is None else self.hanging_pose(init.hang_xy, rows)
+        s.p[:, rows], s.q[:, rows], s.v[:, rows], s.w[:, rows] = p, q, init.v, init.w
         self.ppm[rows] = init.ppm
         self.wear[rows] = 0.0
         f_ss, delta_cmd = self._targets(self.ppm)
         self._f_ss[:, rows], self._delta_cmd[:, rows] = f_ss[:, rows], delta_cmd[:, rows]
         self._history[:, :2, rows], self._history[:, 2:, rows] = f_ss[:, rows], delta_cmd[:, rows]
         s.f[:, rows], s.delta[:, rows], s.delta_dot[:, rows] = f_ss[:, rows], delta_cmd[:, rows], 0.0
-        w0 = (
-            init.w if self.mocap.body_frame else np.einsum("ijn,jn->in", quat.rotation_matrix(init.q), init.w)
-        )
-        self.mocap.reset(rows, init.p, init.q, init.v, w0)
+        w0 = init.w if self.mocap.body_frame else np.einsum("ijn,jn->in", quat.rotation_matrix(q), init.w)
+        self.mocap.reset(rows, p, q, init.v, w0)
 
     def _targets(self, ppm: Array) -> tuple[Array, Array]:
         act = self.cast.actuators_us(ppm)
@@ -131,17 +133,21 @@ class MavSim:
         obs[:, PPM] = self.ppm
         return obs
 
-    def hanging_pose(self, offset_xy: Array) -> tuple[Array, Array]:
-        """Level poses ``p`` (3, n), ``q`` (4, n) hanging at rest on the taut string (static stretch
-        included), displaced horizontally by ``offset_xy`` (2, n) along the sphere; nominal geometry."""
-        s, mass = self.cfg.string, self.cfg.airframe.mass_kg
-        radius = s.length_m + mass * self.cfg.gravity_m_s2 / s.stiffness_n_per_m
-        n = offset_xy.shape[1]
+    def hanging_pose(self, offset_xy: Array, rows: NDArray[np.bool_]) -> tuple[Array, Array]:
+        """Poses ``p`` (3, n), ``q`` (4, n) of the envs ``rows`` hanging on their taut string (its length,
+        static stretch and attachment), the attachment displaced horizontally by ``offset_xy`` (2, n) along
+        the sphere, and the body turned so that the CoM hangs on the string's line (at rest relative to it).
+        """
+        prm, g = self.params, self.cfg.gravity_m_s2
+        radius = prm.string_length[rows] + prm.mass[rows] * g / prm.string_k[rows]
         depth = np.sqrt(np.maximum(radius**2 - (offset_xy**2).sum(axis=0), 0.0))
-        anchor = np.asarray(self.cfg.room.anchor_m)
-        p = np.stack(
-            [anchor[0] + offset_xy[0], anchor[1] + offset_xy[1], anchor[2] - depth - s.attach_height_m]
-        )
-        q = np.zeros((4, n))
-        q[3] = 1.0
-        return p, q
+        up = np.stack([-offset_xy[0], -offset_xy[1], depth]) / radius  # attachment -> anchor
+        r_att = np.stack([-prm.com_offset[0, rows], -prm.com_offset[1, rows], prm.attach_height[rows]])
+        arm = np.linalg.norm(r_att, axis=0)
+        # the rotation taking the body vector r_att onto the string direction
+        axis = np.cross(r_att, up, axis=0) / arm
+        sin = np.linalg.norm(axis, axis=0)
+        angle = np.arctan2(sin, np.einsum("in,in->n", r_att, up) / arm)
+        q = quat.from_rotation_vector(axis * (angle / np.maximum(sin, 1e-12)))
+        attachment = np.asarray(self.cfg.room.anchor_m)[:, None] - radius * up
+        return attachment - arm * up, q

@@ -25,8 +25,9 @@ StartFn = Callable[[MavSim, Any, int, np.random.Generator], InitialState]
 
 def hanging_start(sim: MavSim, goal: StringClimbGoal, n: int, rng: np.random.Generator) -> InitialState:
     """Hanging at rest on the taut string, a small random swing offset, PPM at trim."""
-    p, q = sim.hanging_pose(rng.uniform(-goal.swing_m, goal.swing_m, size=(2, n)))
-    return InitialState(p, q, np.zeros((3, n)), np.zeros((3, n)), np.tile(sim.cast.trim, (n, 1)))
+    offset_xy = rng.uniform(-goal.swing_m, goal.swing_m, size=(2, n))
+    zero = np.zeros((3, n))
+    return InitialState(None, None, zero, zero, np.tile(sim.cast.trim, (n, 1)), hang_xy=offset_xy)
 
 
 def release_start(sim: MavSim, goal: FreeFlightGoal, n: int, rng: np.random.Generator) -> InitialState:

@@ -185,8 +185,8 @@ def test_quaternion_stays_unit_and_true_acc_is_dv_dt() -> None:
 
 
 def test_torque_free_tumble_keeps_its_angular_momentum() -> None:
-    """Motors off, string slack: a fast spin near the major axis must not gain energy numerically."""
-    ph = make()
+    """Motors off, string slack, no body drag: a fast spin near the major axis keeps its momentum."""
+    ph = make(1, MavConfig(randomisation={"enabled": False}, airframe={"rot_damping_n_m_s": (0.0, 0.0, 0.0)}))
     ph.state.w[:, 0] = [70.0, 20.0, -25.0]
     inertia = ph.params.inertia[:, 0]
     h0 = np.linalg.norm(inertia * ph.state.w[:, 0])
