@@ -93,8 +93,8 @@ def test_unacked_records_survive_a_process_crash_and_are_sent_once(tmp_path: Pat
     sender = SpoolSender(spool, replay.insert, retry_s=0.01)
     assert sender.drain(timeout=5.0)
     assert replay.calls == [f"rig0:{i}" for i in (2, 3, 4, 5)]
+    sender.close()  # stop sending first, so record 6 deterministically stays unsent
     assert spool.append(batch(6)) == 6  # numbering continues after the restart
-    sender.close()
     spool.close()
     assert TransitionSpool(tmp_path, "rig0").pending() == [6]
 
