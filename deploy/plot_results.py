@@ -1,0 +1,65 @@
+"""Learning curves for ``deploy/policies/RESULTS.md``: eval return vs env steps from run ``metrics.jsonl``.
+
+``python -m deploy.plot_results OUT.png RUN_DIR [RUN_DIR ...] [--title T]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def eval_curve(run_dir: Path) -> tuple[list[float], list[int], list[float]]:
+    """(wall seconds, env steps, eval return) at every change of the first task's eval return.
+
+    A resumed run appends to the same file with its clock restarted; its times are offset to follow on.
+    """
+    t, steps, returns, last = [], [], [], None
+    offset, prev_t = 0.0, 0.0
+    for line in (run_dir / "metrics.jsonl").read_text().splitlines():
+        row = json.loads(line)
+        if row["t"] < prev_t:
+            offset += prev_t
+        prev_t = row["t"]
+        value = next(iter(row["tasks"].values())).get("eval_return")
+        if value is not None and value != last:
+            t.append(offset + row["t"])
+            steps.append(row["env_steps"])
+            returns.append(value)
+            last = value
+    return t, steps, returns
+
+
+def plot(out: Path, runs: list[Path], title: str) -> None:
+    """One line per run: eval return vs env steps, wall minutes in the second panel."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, ax_t) = plt.subplots(1, 2, figsize=(10, 4))
+    for run in runs:
+        t, steps, returns = eval_curve(run)
+        ax.plot(steps, returns, marker=".", label=run.name)
+        ax_t.plot([s / 60 for s in t], returns, marker=".", label=run.name)
+    ax.set(xlabel="env steps", ylabel="eval return (noise-free)", title=title)
+    ax_t.set(xlabel="wall clock [min] on this 2-core machine", title=title)
+    ax.legend(fontsize=8)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+
+
+def main() -> None:
+    """Parse arguments and write the PNG."""
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("out", type=Path)
+    p.add_argument("runs", type=Path, nargs="+")
+    p.add_argument("--title", default="")
+    args = p.parse_args()
+    plot(args.out, args.runs, args.title)
+
+
+if __name__ == "__main__":
+    main()
