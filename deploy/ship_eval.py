@@ -36,10 +36,14 @@ def run_scenarios(
 
     Returns the results and each scenario's path (``(T, 2)`` north/east positions in m).
     """
-    env = make_vector_env(env_id, len(scenarios), **env_kwargs)
-    task = env.task
-    period = task.config.ship.control_period_s
+    probe = make_vector_env(env_id, 1, **env_kwargs)
+    period = probe.task.config.ship.control_period_s
+    probe.close()
     limits = np.array([round(s.max_time_s / period) for s in scenarios])
+    # each copy must live its scenario's whole max_time_s: no time-limit reset in the middle of one
+    kwargs = {**env_kwargs, "max_episode_steps": int(limits.max()) + 1}
+    env = make_vector_env(env_id, len(scenarios), **kwargs)
+    task = env.task
     radius = task.config.goal.success_radius_m
     low, high = env.single_action_space.low, env.single_action_space.high
     obs, _ = env.reset(seed=0, options={"scenario": scenarios})
@@ -49,7 +53,8 @@ def run_scenarios(
     reached = np.full(n, np.nan)
     paths = [[task.x[i, 3:5].copy()] for i in range(n)]
     for step in range(1, int(limits.max()) + 1):
-        obs, _, terminated, _, info = env.step(to_env_action(policy.act(obs), low, high))
+        obs, _, terminated, truncated, info = env.step(to_env_action(policy.act(obs), low, high))
+        terminated = terminated | truncated  # either way that copy's scenario is over
         d = np.asarray(info["distance_m"])
         min_d = np.where(alive, np.minimum(min_d, d), min_d)
         final_d = np.where(alive, d, final_d)

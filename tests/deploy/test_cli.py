@@ -95,3 +95,10 @@ def test_short_train_then_eval_json_and_corrupt_checkpoint(tmp_path):
     bad = _tether("eval", "--checkpoint", str(run_dir / "checkpoint"), "--json")
     assert bad.returncode == 2
     assert "Pendulum-v1.pt: cannot load checkpoint tensors" in bad.stderr
+
+
+def test_rerun_off_survives_yaml(tmp_path):
+    path = tmp_path / "r.yaml"
+    path.write_text("rerun: {mode: off}\n")  # YAML 1.1 reads this off as False
+    assert load_config(path).rerun.mode == "off"
+    assert load_config("pendulum", ["rerun.mode=off"]).rerun.mode == "off"

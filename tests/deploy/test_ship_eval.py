@@ -7,6 +7,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 from distributed.checkpoints import save_run_checkpoint
 from distributed.config import ExperimentConfig
 from learner.ddpg import DDPGLearner
@@ -75,3 +78,30 @@ def test_scenario_file_and_bad_field(tmp_path):
     bad.write_text("- name: x\n  start: {x: 0, y: 0, speed: 3}\n  target: {x: 1, y: 1}\n")
     out = _eval("--checkpoint", str(ckpt), "--scenarios", str(bad), "--json")
     assert out.returncode == 2 and "speed" in out.stderr
+
+
+def test_a_scenario_longer_than_the_env_time_limit_is_flown_to_its_end():
+    import torch
+
+    from actors.policy import LocalPolicy
+    from deploy.ship_eval import run_scenarios
+    from envs.ship.scenarios import parse_scenarios
+
+    policy = LocalPolicy(8, 1, (4,))
+    with torch.no_grad():
+        for p in policy.net.parameters():
+            p.zero_()  # rudder 0: straight ahead
+    (scenario,) = parse_scenarios(
+        [
+            {
+                "name": "long",
+                "start": {"x": 0, "y": 0, "psi": 0, "u": 7},
+                "target": {"x": 300, "y": 0},
+                "max_time_s": 700,
+            }
+        ]  # the env's own limit is 600 steps of 1 s
+    )
+    (result,), (path,) = run_scenarios("tether/Ship-PathPlanning-v0", {}, policy, [scenario])
+    assert result.success and result.time_to_target_s is not None
+    assert len(path) == 651  # one point per second, never reset half-way
+    assert np.hypot(*(path[-1] - [300.0, 0.0])) == pytest.approx(result.final_distance_m, abs=10.0)
