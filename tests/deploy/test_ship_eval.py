@@ -97,7 +97,7 @@ def test_a_scenario_longer_than_the_env_time_limit_is_flown_to_its_end():
                 "name": "long",
                 "start": {"x": 0, "y": 0, "psi": 0, "u": 7},
                 "target": {"x": 300, "y": 0},
-                "max_time_s": 700,
+                "max_time_s": 650,
             }
         ]  # the env's own limit is 600 steps of 1 s
     )
