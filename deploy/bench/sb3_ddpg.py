@@ -11,6 +11,7 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -65,6 +66,24 @@ class _EvalEvery(BaseCallback):
         return mean < RETURN_THRESHOLD
 
 
+def off_policy_kwargs(cfg: ExperimentConfig, act_dim: int) -> dict[str, Any]:
+    """The SB3 off-policy arguments that mirror ``cfg`` (lr, replay, warm-up, batch, tau, gamma, noise),
+    one gradient step per env step as our learner does."""
+    a = cfg.agent
+    sigma = cfg.actors.noise.sigma
+    return {
+        "learning_rate": a.actor_lr,
+        "buffer_size": cfg.replay.capacity,
+        "learning_starts": cfg.replay.min_size,
+        "batch_size": a.batch_size,
+        "tau": a.tau,
+        "gamma": a.gamma,
+        "train_freq": 1,
+        "gradient_steps": 1,
+        "action_noise": NormalActionNoise(np.zeros(act_dim), sigma * np.ones(act_dim)),
+    }
+
+
 def make_model(cfg: ExperimentConfig) -> DDPG:
     """SB3 DDPG mirroring ``cfg``: same MLPs, learning rate, tau, gamma, batch, noise, replay and warm-up."""
     a = cfg.agent
@@ -72,21 +91,12 @@ def make_model(cfg: ExperimentConfig) -> DDPG:
         raise ValueError("SB3 DDPG has one learning rate and the action at the critic's input")
     env = gym.make(cfg.env.id, **cfg.env.kwargs)
     act_dim = env.action_space.shape[0]
-    sigma = cfg.actors.noise.sigma
     if cfg.actors.noise.kind != "gaussian":
         raise ValueError("the SB3 baseline mirrors gaussian exploration noise only")
     return DDPG(
         "MlpPolicy",
         env,
-        learning_rate=a.actor_lr,
-        buffer_size=cfg.replay.capacity,
-        learning_starts=cfg.replay.min_size,
-        batch_size=a.batch_size,
-        tau=a.tau,
-        gamma=a.gamma,
-        train_freq=1,
-        gradient_steps=1,
-        action_noise=NormalActionNoise(np.zeros(act_dim), sigma * np.ones(act_dim)),
+        **off_policy_kwargs(cfg, act_dim),
         policy_kwargs={"net_arch": {"pi": list(a.actor_hidden), "qf": list(a.critic_hidden)}},
         seed=cfg.run.seed,
     )

@@ -46,7 +46,8 @@ def train(config_path: str, steps: int, seed: int, out: Path, save_every: int) -
     from stable_baselines3 import TD3
     from stable_baselines3.common.callbacks import CheckpointCallback
     from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.noise import NormalActionNoise
+
+    from deploy.bench.sb3_ddpg import off_policy_kwargs
 
     cfg = load_config(config_path)
     agent, kwargs = cfg.agent, dict(cfg.env.kwargs)
@@ -54,15 +55,7 @@ def train(config_path: str, steps: int, seed: int, out: Path, save_every: int) -
     model = TD3(
         "MlpPolicy",
         env,
-        learning_rate=agent.actor_lr,
-        buffer_size=cfg.replay.capacity,
-        learning_starts=cfg.replay.min_size,
-        batch_size=agent.batch_size,
-        tau=agent.tau,
-        gamma=agent.gamma,
-        train_freq=1,
-        gradient_steps=1,
-        action_noise=NormalActionNoise(np.zeros(1), np.full(1, cfg.actors.noise.sigma)),
+        **off_policy_kwargs(cfg, env.action_space.shape[0]),
         policy_delay=agent.policy_delay,
         target_policy_noise=agent.target_noise,
         target_noise_clip=agent.target_noise_clip,
