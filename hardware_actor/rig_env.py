@@ -18,7 +18,7 @@ from gymnasium import spaces
 from envs.mav import ENV_IDS
 from envs.mav.config import MavConfig
 from envs.mav.goals import GoalConfig
-from envs.mav.layout import ACT_DIM, MOCAP_DIM, OBS_DIM, OMEGA, VEL
+from envs.mav.layout import ACT_DIM, MOCAP_DIM, OBS_DIM
 from envs.mav.normalise import ObservationNormaliser
 from envs.mav.ppm import PpmCast
 from envs.mav.tasks import GOALS
@@ -26,6 +26,7 @@ from hardware_actor.fences import task_fences
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.safety import Fence, SafetyLayer, SafetyLimits, state_fault
 from hardware_actor.serial_link import SerialLink
+from hardware_actor.stillness import StillnessDetector
 
 
 def cli_confirm() -> bool:
@@ -104,11 +105,8 @@ class RigEnv(gym.Env):
         self.safety.reset()
         self.serial.send(self.safety.ppm)
 
-    def _hanging_still(self, state: np.ndarray) -> bool:
-        return bool(np.linalg.norm(state[VEL]) < 0.05 and np.linalg.norm(state[OMEGA]) < 0.3)
-
     def _wait_for_start(self) -> None:
-        still_since = None
+        stillness = StillnessDetector()
         while True:
             self._idle()
             if self.estop():
@@ -118,10 +116,11 @@ class RigEnv(gym.Env):
                     return
                 continue
             state, age = self._state()
-            now = time.monotonic()
-            ok = age < self.safety.limits.stale_s and self._hanging_still(state)
-            still_since = (still_since or now) if ok else None
-            if still_since is not None and now - still_since >= 1.0:
+            if age >= self.safety.limits.stale_s:
+                stillness.reset()
+            else:
+                stillness.add(time.monotonic(), state)
+            if stillness.still():
                 return
             time.sleep(self.period)
 
