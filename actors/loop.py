@@ -61,14 +61,11 @@ class ActingLoop:
         space = env.single_action_space
         self.low, self.high = space.low.astype(np.float64), space.high.astype(np.float64)
         self.env_steps = 0
-        self.episode_returns: list[float] = []
-        self._ep_return = np.zeros(env.num_envs)
         self.obs: NDArray[np.floating] | None = None
 
     def reset(self, seed: int | None = None) -> None:
         """Start fresh episodes in every env."""
         self.obs, _ = self.env.reset(seed=seed)
-        self._ep_return[:] = 0.0
 
     def step(self) -> list[TransitionBatch]:
         """One step of every env; returns the chunks that became full."""
@@ -93,9 +90,6 @@ class ActingLoop:
             truncated,
             self.policy.version,
         )
-        self._ep_return += reward
-        self.episode_returns.extend(self._ep_return[done].tolist())
-        self._ep_return[done] = 0.0
         self.noise.reset(done)
         self.obs = next_obs
         self.env_steps += n

@@ -142,21 +142,5 @@ class SimActor:
         if self.rerun is not None:
             self.rerun.flush()
 
-    def status(self) -> dict[str, Any]:
-        """Env steps, loaded weight version and recent episode returns."""
-        returns = self.loop.episode_returns[-20:]
-        return {
-            "actor_id": self.actor_id,
-            "env_steps": self.loop.env_steps,
-            "version": self.loop.policy.version,
-            "mean_return": float(np.mean(returns)) if returns else None,
-        }
-
-    def pid(self) -> int:
-        """Process id (tests use it to see a restart)."""
-        import os
-
-        return os.getpid()
-
 
 RemoteSimActor = ray.remote(SimActor)
