@@ -28,12 +28,12 @@ class RerunConfig(BaseModel):
     every_n_steps: int = Field(1, ge=1, description="log every n-th step of a logged episode")
     log_all: bool = Field(False, description="every env, every episode, every step (hardware actor)")
     trail_points: int = Field(300, ge=2, description="trajectory points kept per episode")
+    flush_every_s: float = Field(2.0, gt=0, description="flush the sink at most this often")
+    connect_timeout_s: float = Field(0.5, gt=0, description="probe a viewer this long before connecting")
+    max_errors: int = Field(50, ge=1, description="after this many sink errors a logger turns itself off")
 
     @field_validator("mode", mode="before")
     @classmethod
     def _yaml_off(cls, value: object) -> object:
         """YAML 1.1 reads an unquoted ``off`` as ``False``: take it as the mode it meant."""
         return "off" if value is False else value
-    flush_every_s: float = Field(2.0, gt=0, description="flush the sink at most this often")
-    connect_timeout_s: float = Field(0.5, gt=0, description="probe a viewer this long before connecting")
-    max_errors: int = Field(50, ge=1, description="after this many sink errors a logger turns itself off")
