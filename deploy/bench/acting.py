@@ -64,7 +64,7 @@ def ray_steps_per_s(task: TaskConfig, num_actors: int, seconds: float) -> float:
         for i in range(num_actors)
     ]
     try:
-        ray.get([a.status.remote() for a in actors])  # constructed (env made, torch imported)
+        ray.get([a.__ray_ready__.remote() for a in actors])  # constructed (env made, torch imported)
         t0 = time.perf_counter()
         steps = ray.get([a.run.remote(max_seconds=seconds) for a in actors])
         return sum(steps) / (time.perf_counter() - t0)
