@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from actors.loop import to_env_action
@@ -9,20 +11,55 @@ from actors.policy import LocalPolicy
 from envs.factory import make_vector_env
 
 
+@dataclass(frozen=True)
+class EvalResult:
+    """Per-episode outcomes of one evaluation.
+
+    ``success``: the env's own ``info["success"]`` was true at some step of the episode (``None`` when
+    the env reports no success, e.g. Pendulum). ``survived``: the episode ran to its time limit rather
+    than being terminated (ship: no contact and still on the map; MAV: no crash, free flight held).
+    """
+
+    returns: list[float]
+    success: list[bool] | None
+    survived: list[bool]
+
+    @property
+    def mean_return(self) -> float:
+        """Mean undiscounted return."""
+        return float(np.mean(self.returns))
+
+    @property
+    def success_rate(self) -> float | None:
+        """Fraction of episodes that succeeded, or ``None`` when the env reports no success."""
+        return None if self.success is None else float(np.mean(self.success))
+
+    @property
+    def survival_rate(self) -> float:
+        """Fraction of episodes that reached their time limit."""
+        return float(np.mean(self.survived))
+
+
 def evaluate(
     env_id: str, policy: LocalPolicy, *, episodes: int, seed: int, env_kwargs: dict | None = None
-) -> list[float]:
-    """Return the undiscounted return of ``episodes`` episodes (one per parallel env), noise-free."""
+) -> EvalResult:
+    """Run ``episodes`` noise-free episodes (one per parallel env) and report their outcomes."""
     env = make_vector_env(env_id, episodes, **(env_kwargs or {}))
     try:
         low, high = env.single_action_space.low, env.single_action_space.high
         obs, _ = env.reset(seed=seed)
         returns = np.zeros(episodes)
         running = np.ones(episodes, bool)
+        survived = np.zeros(episodes, bool)
+        success: np.ndarray | None = None
         while running.any():
-            obs, reward, terminated, truncated, _ = env.step(to_env_action(policy.act(obs), low, high))
+            obs, reward, terminated, truncated, info = env.step(to_env_action(policy.act(obs), low, high))
             returns += np.where(running, reward, 0.0)
+            if "success" in info:
+                hit = running & np.asarray(info["success"], bool)
+                success = hit if success is None else success | hit
+            survived |= running & truncated & ~terminated
             running &= ~(terminated | truncated)
-        return returns.tolist()
+        return EvalResult(returns.tolist(), None if success is None else success.tolist(), survived.tolist())
     finally:
         env.close()

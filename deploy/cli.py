@@ -63,20 +63,25 @@ def _eval(args: argparse.Namespace) -> int:
 
     from deploy.evaluate_checkpoint import evaluate_checkpoint
 
-    returns, env_id = evaluate_checkpoint(
+    result, env_id = evaluate_checkpoint(
         Path(args.checkpoint), episodes=args.episodes, seed=args.seed, task=args.task
     )
     out = {
         "env_id": env_id,
-        "episodes": len(returns),
-        "mean_return": float(np.mean(returns)),
-        "std_return": float(np.std(returns)),
+        "episodes": len(result.returns),
+        "mean_return": result.mean_return,
+        "std_return": float(np.std(result.returns)),
+        "success_rate": result.success_rate,
+        "survival_rate": result.survival_rate,
     }
     if args.json:
         print(json.dumps(out))
     else:
         m, sd = out["mean_return"], out["std_return"]
-        print(f"{env_id}: mean return {m:.2f} +- {sd:.2f} ({len(returns)} episodes)")
+        rates = f"survived {result.survival_rate:.0%}"
+        if result.success_rate is not None:
+            rates = f"success {result.success_rate:.0%}, " + rates
+        print(f"{env_id}: mean return {m:.2f} +- {sd:.2f} ({len(result.returns)} episodes; {rates})")
     return 0
 
 
@@ -97,10 +102,12 @@ def _eval_scenarios(args: argparse.Namespace) -> int:
         return 0
     for r in results:
         ttt = "-" if r.time_to_target_s is None else f"{r.time_to_target_s:.0f} s"
-        print(
-            f"{r.name:24s} {'success' if r.success else 'miss':8s} min {r.min_distance_m:7.1f} m  "
-            f"final {r.final_distance_m:7.1f} m  to target {ttt:>7s}  contact {r.contact}"
+        dist = (
+            ""
+            if r.min_distance_m is None
+            else (f"min {r.min_distance_m:7.1f} m  final {r.final_distance_m:7.1f} m  to target {ttt:>7s}  ")
         )
+        print(f"{r.name:24s} {'success' if r.success else 'miss':8s} {dist}contact {r.contact}")
     print(f"{sum(r.success for r in results)}/{len(results)} succeeded")
     return 0
 

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
-from actors.evaluate import evaluate
+from actors.evaluate import EvalResult, evaluate
 from actors.policy import LocalPolicy
 from distributed.checkpoints import load_run_checkpoint
 from distributed.config import ExperimentConfig
@@ -31,9 +29,8 @@ def load_policy(checkpoint: Path, task: str | None = None) -> tuple[LocalPolicy,
 
 def evaluate_checkpoint(
     checkpoint: Path, *, episodes: int, seed: int, task: str | None = None
-) -> tuple[list[float], str]:
-    """Returns of ``episodes`` noise-free episodes and the env id."""
+) -> tuple[EvalResult, str]:
+    """Outcomes of ``episodes`` noise-free episodes and the env id."""
     policy, cfg, name = load_policy(checkpoint, task)
     tc = next(t for t in cfg.all_tasks() if t.task_name == name)
-    returns = evaluate(tc.env.id, policy, episodes=episodes, seed=seed, env_kwargs=tc.env.kwargs)
-    return [float(r) for r in np.asarray(returns)], tc.env.id
+    return evaluate(tc.env.id, policy, episodes=episodes, seed=seed, env_kwargs=tc.env.kwargs), tc.env.id

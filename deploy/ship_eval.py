@@ -15,14 +15,17 @@ from envs.ship.scenarios import Scenario
 
 @dataclass(frozen=True)
 class ScenarioResult:
-    """What ``--json`` prints per scenario."""
+    """What ``--json`` prints per scenario. ``success``: within the goal's radius at some step (goal
+    tasks), or ``survived`` (obstacle avoidance: the whole ``max_time_s`` without contact or leaving the
+    map). Distances are ``None`` for a task without a goal."""
 
     name: str
     success: bool
-    min_distance_m: float
-    final_distance_m: float
+    min_distance_m: float | None
+    final_distance_m: float | None
     time_to_target_s: float | None
     contact: bool
+    survived: bool
 
     def as_dict(self) -> dict[str, object]:
         """A JSON-ready dict."""
@@ -44,18 +47,20 @@ def run_scenarios(
     kwargs = {**env_kwargs, "max_episode_steps": int(limits.max()) + 1}
     env = make_vector_env(env_id, len(scenarios), **kwargs)
     task = env.task
-    radius = task.config.goal.success_radius_m
+    goal = task.config.goal
+    radius = np.inf if goal is None else goal.success_radius_m
     low, high = env.single_action_space.low, env.single_action_space.high
     obs, _ = env.reset(seed=0, options={"scenario": scenarios})
     n = len(scenarios)
-    alive, contact = np.ones(n, bool), np.zeros(n, bool)
+    alive, contact, ended = np.ones(n, bool), np.zeros(n, bool), np.zeros(n, bool)
     min_d, final_d = np.full(n, np.inf), np.full(n, np.inf)
     reached = np.full(n, np.nan)
     paths = [[task.x[i, 3:5].copy()] for i in range(n)]
     for step in range(1, int(limits.max()) + 1):
         obs, _, terminated, truncated, info = env.step(to_env_action(policy.act(obs), low, high))
+        ended |= alive & terminated
         terminated = terminated | truncated  # either way that copy's scenario is over
-        d = np.asarray(info["distance_m"])
+        d = np.asarray(info.get("distance_m", np.full(n, np.inf)))
         min_d = np.where(alive, np.minimum(min_d, d), min_d)
         final_d = np.where(alive, d, final_d)
         reached = np.where(alive & np.isnan(reached) & (d < radius), step * period, reached)
@@ -69,11 +74,12 @@ def run_scenarios(
     results = [
         ScenarioResult(
             name=s.name,
-            success=bool(min_d[i] < radius),
-            min_distance_m=float(min_d[i]),
-            final_distance_m=float(final_d[i]),
+            success=bool(~ended[i] if goal is None else min_d[i] < radius),
+            min_distance_m=None if goal is None else float(min_d[i]),
+            final_distance_m=None if goal is None else float(final_d[i]),
             time_to_target_s=None if np.isnan(reached[i]) else float(reached[i]),
             contact=bool(contact[i]),
+            survived=bool(~ended[i]),
         )
         for i, s in enumerate(scenarios)
     ]
@@ -95,12 +101,11 @@ def plot_scenario(path: np.ndarray, scenario: Scenario, result: ScenarioResult, 
     for x1, y1, x2, y2 in scenario.obstacles:
         ax.plot([y1, y2], [x1, x2], "k-", lw=3)
     verdict = "success" if result.success else "miss"
-    ax.set(
-        xlabel="east y [m]",
-        ylabel="north x [m]",
-        aspect="equal",
-        title=f"{scenario.name}: {verdict}, min {result.min_distance_m:.0f} m",
-    )
+    if result.min_distance_m is not None:
+        verdict += f", min {result.min_distance_m:.0f} m"
+    if result.contact:
+        verdict += ", contact"
+    ax.set(xlabel="east y [m]", ylabel="north x [m]", aspect="equal", title=f"{scenario.name}: {verdict}")
     ax.legend(loc="best", fontsize=8)
     out.mkdir(parents=True, exist_ok=True)
     file = out / f"{scenario.name}.png"

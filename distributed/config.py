@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -75,6 +75,11 @@ class RunConfig(_Strict):
     checkpoint_every_s: float = Field(60.0, gt=0)
     eval_every_s: float = Field(30.0, gt=0)
     eval_episodes: int = Field(5, ge=1)
+    best_by: Literal["return", "success", "survival"] = Field(
+        "return",
+        description="what picks RUN_DIR/best: mean eval return, or the eval success rate (envs that "
+        "report info['success']) or survival rate (episodes that reach their time limit), ties by return",
+    )
     status_every_s: float = Field(2.0, gt=0)
     progress_bar: bool = True
     call_timeout_s: float = Field(30.0, gt=0, description="deadline of every remote call")

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+import numpy as np
 from gymnasium.vector import VectorEnv
 
 from distributed.config import TaskConfig
@@ -12,11 +13,13 @@ from envs.factory import make_vector_env
 
 @dataclass(frozen=True)
 class EnvSpec:
-    """Sizes of one task; ``reward_weights`` is set when the learner has one critic head per objective."""
+    """Sizes of one task; ``reward_weights`` is set when the learner has one critic head per objective;
+    ``reports_success``: the env's step info carries a ``success`` flag (the ship goals do)."""
 
     obs_dim: int
     act_dim: int
     reward_weights: tuple[float, ...] | None = None
+    reports_success: bool = False
 
     @property
     def reward_dim(self) -> int:
@@ -40,9 +43,12 @@ def spec_of(env: VectorEnv, task: TaskConfig) -> EnvSpec:
 
 
 def env_spec(task: TaskConfig) -> EnvSpec:
-    """Build one copy of ``task``'s env just to read its spec."""
+    """Build one copy of ``task``'s env just to read its spec, stepping it once to see its info keys."""
     env = make_vector_env(task.env.id, 1, **task.env.kwargs)
     try:
-        return spec_of(env, task)
+        spec = spec_of(env, task)
+        env.reset(seed=0)
+        _, _, _, _, info = env.step(np.zeros((1, spec.act_dim), env.single_action_space.dtype))
+        return replace(spec, reports_success="success" in info)
     finally:
         env.close()

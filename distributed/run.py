@@ -15,16 +15,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import ray
 import torch
 
+from actors.evaluate import EvalResult
 from actors.rerun_log.viewer import how_to_open, resolve
 from distributed.checkpoints import load_run_checkpoint, save_run_checkpoint
 from distributed.cluster import start_ray
 from distributed.config import ExperimentConfig, TaskConfig
 from distributed.env_spec import EnvSpec, env_spec
-from distributed.evaluation import evaluate_remote
+from distributed.evaluation import evaluate_remote, selection_key
 from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.rig_actor import RigHandle
@@ -51,7 +51,10 @@ class _Task:
     runs: dict[int, Any] = field(default_factory=dict)
     eval_ref: Any = None
     eval_return: float | None = None
+    eval_success: float | None = None
+    eval_survival: float | None = None
     best_return: float = -math.inf
+    best_key: tuple[float, ...] = (-math.inf,)
     restarts: int = 0
 
 
@@ -60,14 +63,16 @@ class Trainer:
 
     def __init__(self, cfg: ExperimentConfig, run_dir: Path, *, resume: bool = False) -> None:
         self.cfg, self.run_dir = cfg, Path(run_dir)
-        self.run_dir.mkdir(parents=True, exist_ok=True)
-        (self.run_dir / "config.json").write_text(cfg.model_dump_json(indent=1))
         torch.set_num_threads(cfg.learner.torch_threads)
         self.tasks: dict[str, _Task] = {}
         for i, tc in enumerate(cfg.all_tasks()):
             spec = env_spec(tc)
+            if cfg.run.best_by == "success" and not spec.reports_success:
+                raise ValueError(f"run.best_by: success, but {tc.env.id} reports no info['success']")
             learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
             self.tasks[tc.task_name] = _Task(tc, tc.task_name, learner, spec)
+        self.run_dir.mkdir(parents=True, exist_ok=True)  # only once the config has been checked
+        (self.run_dir / "config.json").write_text(cfg.model_dump_json(indent=1))
         self.updates = 0
         self.elapsed_before = 0.0
         if resume:
@@ -81,7 +86,9 @@ class Trainer:
             if name not in states:
                 raise ValueError(f"--resume: checkpoint has no learner for task {name!r}")
             task.learner.load_state_dict(states[name])
-            task.best_return = meta["tasks"][name].get("best_return", -math.inf)
+            saved = meta["tasks"][name]
+            task.best_return = saved.get("best_return") or -math.inf
+            task.best_key = tuple(saved.get("best_key") or (task.best_return,))
         self.updates = int(meta.get("updates", 0))
         self.elapsed_before = float(meta.get("elapsed_s", 0.0))
         log.info(
@@ -186,16 +193,18 @@ class Trainer:
             if not ready:
                 return
             try:
-                returns = ray.get(task.eval_ref, timeout=self.cfg.run.call_timeout_s)
+                result: EvalResult = ray.get(task.eval_ref, timeout=self.cfg.run.call_timeout_s)
             except ray.exceptions.RayError as e:
                 log.warning("evaluation of %s failed: %s", task.name, e)
-                returns = None
+                task.eval_ref = None
+                return
             task.eval_ref = None
-            if returns is not None:
-                task.eval_return = float(np.mean(returns))
-                if task.eval_return > task.best_return:
-                    task.best_return = task.eval_return
-                    self._checkpoint(self.run_dir / "best", now)
+            task.eval_return = result.mean_return
+            task.eval_success, task.eval_survival = result.success_rate, result.survival_rate
+            key = selection_key(result, self.cfg.run.best_by)
+            if key > task.best_key:
+                task.best_key, task.best_return = key, result.mean_return
+                self._checkpoint(self.run_dir / "best", now)
         elif now - self.last_eval.get(task.name, -math.inf) >= self.cfg.run.eval_every_s:
             self.last_eval[task.name] = now
             weights = ray.put(task.learner.policy_weights())
@@ -219,7 +228,10 @@ class Trainer:
                     "reward_weights": t.spec.reward_weights,
                     "version": t.learner.version,
                     "best_return": t.best_return if math.isfinite(t.best_return) else None,
+                    "best_key": list(t.best_key) if math.isfinite(t.best_key[0]) else None,
                     "eval_return": t.eval_return,
+                    "eval_success": t.eval_success,
+                    "eval_survival": t.eval_survival,
                 }
                 for n, t in self.tasks.items()
             },
@@ -243,6 +255,8 @@ class Trainer:
                 "updates": t.learner.updates,
                 "policy_lag": {a: t.learner.version - v for a, v in st["actor_versions"].items()},
                 "eval_return": t.eval_return,
+                "eval_success": t.eval_success,
+                "eval_survival": t.eval_survival,
                 "best_return": t.best_return if math.isfinite(t.best_return) else None,
                 "actor_restarts": t.restarts,
                 **self.last_losses.get(n, {}),

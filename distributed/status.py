@@ -25,12 +25,15 @@ def merge_replay_stats(per_shard: list[dict[str, Any]]) -> dict[str, dict[str, A
 
 
 def status_line(snapshot: dict[str, Any]) -> str:
-    """One line: env steps/s, updates/s, replay size per source, weight version and lag, eval return."""
+    """One line: env steps/s, updates/s, replay size per source, weight version and lag, eval return
+    (and success rate where the env reports one)."""
     parts = [f"{snapshot['env_steps_per_s']:.0f} steps/s", f"{snapshot['updates_per_s']:.0f} upd/s"]
     for task, t in snapshot["tasks"].items():
         sizes = "/".join(f"{s}:{n}" for s, n in t["replay_size"].items() if n)
         lag = max(t["policy_lag"].values(), default=0)
         ev = "-" if t["eval_return"] is None else f"{t['eval_return']:.1f}"
+        if t.get("eval_success") is not None:
+            ev += f" ({t['eval_success']:.0%} success)"
         parts.append(f"{task}[replay {sizes or 0} v{t['version']} lag<={lag} eval {ev}]")
     return " | ".join(parts)
 

@@ -56,10 +56,9 @@ class _EvalEvery(BaseCallback):
             return True
         self.last = now
         rc = self.cfg.run
-        returns = evaluate(
+        mean = evaluate(
             self.cfg.env.id, _NormalisedPolicy(self.model), episodes=rc.eval_episodes, seed=rc.seed + 12345
-        )
-        mean = float(np.mean(returns))
+        ).mean_return
         line = {"t": time.monotonic() - self.t0, "env_steps": self.num_timesteps, "eval_return": mean}
         with self.out.open("a") as f:
             f.write(json.dumps(line) + "\n")

@@ -51,10 +51,10 @@ def sweep(
     """Mean return per fixed throttle (keys ``"throttle_<us>"``) and of the random policy."""
     out = {}
     for t in throttles:
-        returns = evaluate(ENV_ID, ThrottleHold(t), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
-        out[f"throttle_{t:.0f}"] = float(np.mean(returns))
+        result = evaluate(ENV_ID, ThrottleHold(t), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
+        out[f"throttle_{t:.0f}"] = result.mean_return
     rand = evaluate(ENV_ID, UniformRandom(seed), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
-    out["random"] = float(np.mean(rand))
+    out["random"] = rand.mean_return
     return out
 
 

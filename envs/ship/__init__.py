@@ -18,7 +18,10 @@ from envs.ship.tasks import ShipTask
 DEFAULTS = {
     "tether/Ship-PathPlanning-v0": ShipTaskConfig(goal=GoalConfig()),
     "tether/Ship-ObstacleAvoidance-v0": ShipTaskConfig(obstacles=ObstacleConfig()),
-    "tether/Ship-Docking-v0": ShipTaskConfig(goal=GoalConfig(), obstacles=ObstacleConfig(layouts=("piers",))),
+    "tether/Ship-Docking-v0": ShipTaskConfig(
+        goal=GoalConfig(terminate_on_success=True, success_bonus=100.0),
+        obstacles=ObstacleConfig(layouts=("piers",)),
+    ),
 }
 MAX_EPISODE_STEPS = 600  # control periods (600 s at the default 1 s)
 

@@ -80,13 +80,16 @@ class ShipConfig(_Config):
 
 
 class GoalConfig(_Config):
-    """Goal reward: the thesis' multivariate Gaussian (peak 1) or boundary reward, plus the -d-dot term."""
+    """Goal reward: the thesis' multivariate Gaussian (peak 1) or boundary reward, plus the -d-dot term;
+    docking ends the episode on reaching the berth, with a bonus (else the quay behind it costs a contact)."""
 
     reward: Literal["gaussian", "boundary"] = "gaussian"
     covariance_m2: tuple[Range, Range] = ((500.0**2, 0.0), (0.0, 500.0**2))
     boundary_radius_m: float = Field(100.0, gt=0)
     direction_weight: float = Field(0.5, ge=0, description="reward -= weight * d_dot / speed_scale")
     success_radius_m: float = Field(100.0, gt=0)
+    terminate_on_success: bool = Field(False, description="end the episode within success_radius_m")
+    success_bonus: float = Field(0.0, ge=0, description="added to the goal reward within success_radius_m")
     target_distance_m: Range = Field((500.0, 3000.0), description="random target distance from start")
 
     _check_distance = field_validator("target_distance_m")(_ordered)

@@ -21,6 +21,9 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator
 
+from envs.ship.config import LayoutKind, ObstacleConfig
+from envs.ship.layouts import generate
+
 Segment = tuple[float, float, float, float]
 
 
@@ -100,6 +103,30 @@ def random_scenarios(
             name=f"random-{seed}-{i:03d}",
             start=Start(x=start[i, 0], y=start[i, 1], psi=psi[i]),
             target=Point(x=target[i, 0], y=target[i, 1]),
+            max_time_s=max_time_s,
+        )
+        for i in range(n)
+    ]
+
+
+def layout_scenarios(
+    n: int,
+    seed: int,
+    *,
+    layouts: tuple[LayoutKind, ...] = ("channel", "piers", "random"),
+    max_time_s: float = 600.0,
+    speed_mps: float = 7.0,
+) -> list[Scenario]:
+    """``n`` scenarios among generated dock layouts (:mod:`envs.ship.layouts`), the training generator's
+    kinds, rotations and shifts, starting at ``speed_mps``; the target is the layout's own (the far end
+    of a channel, a pier slot, 3 km past random segments)."""
+    lay = generate(n, np.random.default_rng(seed), ObstacleConfig(layouts=layouts))
+    return [
+        Scenario(
+            name=f"layout-{seed}-{i:03d}",
+            start=Start(x=lay.start[i, 0], y=lay.start[i, 1], psi=lay.start[i, 2], u=speed_mps),
+            target=Point(x=lay.target[i, 0], y=lay.target[i, 1]),
+            obstacles=[tuple(seg) for seg in lay.segments[i][lay.valid[i]].tolist()],
             max_time_s=max_time_s,
         )
         for i in range(n)

@@ -149,6 +149,8 @@ class ShipTask:
         info.update({f"reward_{k}": v for k, v in terms.items()})
         info["reward_vector"] = vector
         terminated = info["out_of_map"] | info.get("contact", np.zeros(self.num_envs, bool))
+        if self._goal is not None and self._goal.terminate_on_success:
+            terminated = terminated | info["success"]
         return vector @ self.objective_weights, terminated, info
 
     def _score(self) -> tuple[dict[str, Array], dict[str, NDArray[Any]]]:
@@ -162,8 +164,9 @@ class ShipTask:
                 terms["goal"] = np.exp(-0.5 * np.einsum("ni,ij,nj->n", err, inv, err))
             else:
                 terms["goal"] = (dist < g.boundary_radius_m).astype(float)
-            terms["direction"] = -g.direction_weight * d_dot / self._ship.speed_scale_mps
             info["distance_m"], info["success"] = dist, dist < g.success_radius_m
+            terms["goal"] = terms["goal"] + g.success_bonus * info["success"]
+            terms["direction"] = -g.direction_weight * d_dot / self._ship.speed_scale_mps
         if self._obstacles is not None:
             o = self._obstacles
             per_sensor = np.where(

@@ -57,6 +57,15 @@ def test_cli_refuses_bad_config_before_starting(tmp_path):
     assert not (tmp_path / "r").exists()
 
 
+def test_best_by_success_needs_an_env_that_reports_success(tmp_path):
+    out = _tether(
+        "train", "--config", "pendulum", "--set", "run.best_by=success", "--run-dir", str(tmp_path / "r")
+    )
+    assert out.returncode == 2
+    assert "run.best_by: success, but Pendulum-v1 reports no info['success']" in out.stderr
+    assert not (tmp_path / "r").exists()
+
+
 @pytest.mark.ray
 @pytest.mark.slow
 def test_short_train_then_eval_json_and_corrupt_checkpoint(tmp_path):
@@ -82,8 +91,9 @@ def test_short_train_then_eval_json_and_corrupt_checkpoint(tmp_path):
     )
     assert ev.returncode == 0, ev.stderr[-3000:]
     result = json.loads(ev.stdout.strip().splitlines()[-1])
-    assert set(result) == {"env_id", "episodes", "mean_return", "std_return"}
+    assert set(result) == {"env_id", "episodes", "mean_return", "std_return", "success_rate", "survival_rate"}
     assert result["env_id"] == "Pendulum-v1" and result["episodes"] == 3
+    assert result["success_rate"] is None and result["survival_rate"] == 1.0  # only time limits end it
     assert -2000 < result["mean_return"] < 0
     again = _tether(
         "eval", "--checkpoint", str(run_dir / "checkpoint"), "--episodes", "3", "--seed", "1", "--json"

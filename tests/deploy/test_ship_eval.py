@@ -51,7 +51,15 @@ def test_seed_suite_json_and_plots(tmp_path):
     assert out.returncode == 0, out.stderr[-3000:]
     results = json.loads(out.stdout.strip().splitlines()[-1])
     assert len(results) == 3
-    keys = {"name", "success", "min_distance_m", "final_distance_m", "time_to_target_s", "contact"}
+    keys = {
+        "name",
+        "success",
+        "min_distance_m",
+        "final_distance_m",
+        "time_to_target_s",
+        "contact",
+        "survived",
+    }
     for r in results:
         assert set(r) == keys
         assert 0 <= r["min_distance_m"] <= r["final_distance_m"] + 1e-6 or r["success"]
@@ -105,3 +113,37 @@ def test_a_scenario_longer_than_the_env_time_limit_is_flown_to_its_end():
     assert result.success and result.time_to_target_s is not None
     assert len(path) == 651  # one point per second, never reset half-way
     assert np.hypot(*(path[-1] - [300.0, 0.0])) == pytest.approx(result.final_distance_m, abs=10.0)
+
+
+class _Hold:
+    """A fixed rudder command."""
+
+    def __init__(self, rudder: float) -> None:
+        self.rudder = rudder
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return np.full((len(obs), 1), self.rudder, np.float32)
+
+
+def test_obstacle_scenarios_pass_only_without_contact():
+    from deploy.ship_eval import run_scenarios
+    from envs.ship.scenarios import Point, Scenario, Start
+
+    start = Start(x=0.0, y=0.0, psi=0.0, u=7.0)  # heading north at 7 m/s: 2.1 km in 300 s
+    wall_ahead = Scenario(
+        name="wall-ahead", start=start, target=Point(x=3000.0, y=0.0),
+        obstacles=[(1500.0, -1000.0, 1500.0, 1000.0)], max_time_s=300.0,
+    )  # fmt: skip
+    wall_beside = Scenario(
+        name="wall-beside", start=start, target=Point(x=3000.0, y=0.0),
+        obstacles=[(0.0, 400.0, 3000.0, 400.0)], max_time_s=300.0,
+    )  # fmt: skip
+    kwargs = {"ship": {"control_period_s": 5.0}}
+    results, paths = run_scenarios(
+        "tether/Ship-ObstacleAvoidance-v0", kwargs, _Hold(0.0), [wall_ahead, wall_beside]
+    )
+    ahead, beside = results
+    assert ahead.contact and not ahead.survived and not ahead.success
+    assert not beside.contact and beside.survived and beside.success
+    assert ahead.min_distance_m is None and ahead.time_to_target_s is None  # no goal in this task
+    assert paths[0][-1][0] < 1500.0 < paths[1][-1][0]  # stopped at the wall / went past it

@@ -67,3 +67,15 @@ def test_duplicate_names_rejected() -> None:
     one = {"name": "x", "start": {"x": 0, "y": 0}, "target": {"x": 1, "y": 1}}
     with pytest.raises(ValueError, match="unique"):
         parse_scenarios([one, one])
+
+
+def test_layout_scenarios_are_seeded_valid_and_round_trip(tmp_path):
+    from envs.ship.scenarios import layout_scenarios, load_scenarios, save_scenarios
+
+    a = layout_scenarios(30, seed=5)
+    assert a == layout_scenarios(30, seed=5) and a != layout_scenarios(30, seed=6)
+    assert len({s.name for s in a}) == 30 and all(s.obstacles for s in a)
+    piers = layout_scenarios(10, seed=5, layouts=("piers",), max_time_s=900.0)
+    assert all(4 <= len(s.obstacles) <= 6 and s.max_time_s == 900.0 for s in piers)  # quay + 3-5 piers
+    save_scenarios(tmp_path / "l.json", a)
+    assert load_scenarios(tmp_path / "l.json") == a

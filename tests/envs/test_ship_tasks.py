@@ -152,3 +152,24 @@ def test_shaft_control_adds_an_action() -> None:
     assert 20.0 < n_rpm < 40.0 and obs[env.unwrapped.task.observation_names.index("shaft")] == pytest.approx(
         n_rpm / 160, rel=1e-6
     )
+
+
+def test_docking_ends_at_the_berth_with_its_bonus() -> None:
+    berth = {"name": "berth", "start": {"x": 0, "y": 0}, "target": {"x": 400, "y": 0},
+             "obstacles": [[600.0, -500.0, 600.0, 500.0]]}  # fmt: skip
+    env = gym.make(DOCKING, ship={"control_period_s": 5.0})
+    env.reset(seed=0, options={"scenario": berth})
+    for _ in range(20):
+        _, reward, term, _, info = env.step(np.zeros(1))
+        if term:
+            break
+    assert term and info["success"] and not info["contact"] and info["distance_m"] < 100.0
+    assert info["reward_goal"] > 100.0 and reward > 100.0  # the bonus on top of the Gaussian's peak
+    path = gym.make(PATH, ship={"control_period_s": 5.0})  # path planning keeps going past the target
+    path.reset(seed=0, options={"scenario": {**berth, "obstacles": []}})
+    hits = 0
+    for _ in range(20):
+        _, reward, term, _, info = path.step(np.zeros(1))
+        hits += bool(info["success"])
+        assert not term and reward < 2.0  # Gaussian peak 1 + direction term ~0.5, no bonus
+    assert hits >= 2
