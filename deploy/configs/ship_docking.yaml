@@ -12,6 +12,7 @@ env:
       covariance_m2: [[62500.0, 0.0], [0.0, 62500.0]]
       direction_weight: 0.5
     obstacles:
+      range_m: 1500.0               # as obstacle avoidance: see a pier before it is too late to turn
       sigma_m: 60.0
       contact_penalty: 50.0
 agent:

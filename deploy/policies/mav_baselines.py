@@ -1,8 +1,11 @@
-"""Reference returns for MAV string climb: fixed-throttle policies and a uniform-random policy.
+"""Reference policies for the MAV results: fixed throttle, uniform random, and a hand-tuned attitude PD.
 
 A fixed-throttle policy drives both motor channels to a constant PPM and holds it (servo channels held
-at their trim), evaluated exactly as ``tether eval`` evaluates a checkpoint (``actors.evaluate``,
-noise-free, same env kwargs). Run ``python -m deploy.policies.mav_baselines --json``.
+at their trim). :class:`AttitudePD` is a cascaded PD controller (height -> throttle, position -> desired
+tilt, tilt -> differential motor (roll) and common servo (pitch)) that answers "can this rate hold free
+flight at all?". All are evaluated exactly as ``tether eval`` evaluates a checkpoint (``actors.evaluate``,
+noise-free, same env kwargs). Run ``python -m deploy.policies.mav_baselines --json`` (string climb
+sweep) or ``--free-flight`` (the PD's 10 s free-flight hold rate at 5, 10, 20 and 50 Hz).
 """
 
 from __future__ import annotations
@@ -14,10 +17,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from actors.evaluate import evaluate
+from envs.mav import quat
 from envs.mav.config import MavConfig
-from envs.mav.layout import PPM
+from envs.mav.goals import FreeFlightGoal
+from envs.mav.layout import OMEGA, POS, PPM, QUAT, VEL
+from envs.mav.normalise import ObservationNormaliser
 
 ENV_ID = "tether/MAV-StringClimb-v0"
+FREE_FLIGHT_ID = "tether/MAV-FreeFlight-v0"
 
 
 class ThrottleHold:
@@ -45,6 +52,59 @@ class UniformRandom:
         return self.rng.uniform(-1.0, 1.0, (len(obs), 4)).astype(np.float32)
 
 
+class AttitudePD:
+    """Cascaded PD on the observed pose; gains in us per rad (and rad/s), tuned on the nominal MAV at 50 Hz.
+
+    Channel conventions (direct mixing): ch1 - ch2 rolls (more left thrust rolls body z toward -y), the
+    common servo ch3 + ch4 pitches (body z toward body +x); pitch is the unstable hover axis.
+    """
+
+    def __init__(self, z_ref_m: float, config: MavConfig | None = None) -> None:
+        self.cfg = config or MavConfig()
+        self.norm = ObservationNormaliser(self.cfg)
+        self.z_ref, self.hover_us, self.zeta = z_ref_m, self.cfg.action.trim_us[0], self.cfg.action.zeta_us
+        self.kz, self.kvz, self.kxy, self.kvxy, self.tilt_max = 45.0, 60.0, 0.15, 0.25, 0.3
+        self.kp_roll, self.kd_roll, self.kp_pitch, self.kd_pitch = 40.0, 12.0, 400.0, 110.0
+
+    def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
+        """Actions for normalised observations: move each PPM channel toward the PD's target."""
+        raw = self.norm.raw(obs)
+        p, v, w, ppm = raw[:, POS], raw[:, VEL], raw[:, OMEGA], raw[:, PPM]
+        rot = quat.rotation_matrix(raw[:, QUAT].T).transpose(2, 0, 1)  # (N, 3, 3) body -> world
+        body_z = rot[:, :, 2]
+        anchor_xy = np.asarray(self.cfg.room.anchor_m[:2])
+        tilt = -self.kxy * (p[:, :2] - anchor_xy) - self.kvxy * v[:, :2]  # desired body z, horizontal part
+        tilt *= np.minimum(1.0, self.tilt_max / np.maximum(np.linalg.norm(tilt, axis=1, keepdims=True), 1e-9))
+        want = np.concatenate([tilt, np.ones((len(raw), 1))], axis=1)
+        want /= np.linalg.norm(want, axis=1, keepdims=True)
+        err = np.einsum("nji,nj->ni", rot, np.cross(body_z, want))  # rotation body z -> wanted, body frame
+        roll = self.kp_roll * err[:, 0] - self.kd_roll * w[:, 0]
+        pitch = self.kp_pitch * err[:, 1] - self.kd_pitch * w[:, 1]
+        throttle = self.hover_us + self.kz * (self.z_ref - p[:, 2]) - self.kvz * v[:, 2]
+        throttle /= np.maximum(body_z[:, 2], 0.5)
+        target = np.stack([throttle + roll, throttle - roll, 1500.0 + pitch, 1500.0 + pitch], axis=1)
+        return np.clip((target - ppm) / self.zeta, -1.0, 1.0).astype(np.float32)
+
+
+def free_flight_hold(rates_hz: list[float], *, episodes: int, seed: int) -> dict[str, float]:
+    """The PD's fraction of 10 s free-flight episodes held (no termination), per rate, nominal and DR."""
+    depth = FreeFlightGoal().release_depth_m
+    z_ref = MavConfig().room.anchor_m[2] - depth
+    out = {}
+    for hz in rates_hz:
+        for randomise in (False, True):
+            kwargs = {
+                "config": {"control_hz": hz},
+                "max_episode_steps": round(10 * hz),
+                "randomise": randomise,
+            }
+            result = evaluate(
+                FREE_FLIGHT_ID, AttitudePD(z_ref), episodes=episodes, seed=seed, env_kwargs=kwargs
+            )
+            out[f"{hz:g}hz_{'randomised' if randomise else 'nominal'}"] = result.survival_rate
+    return out
+
+
 def sweep(
     throttles: list[float], *, episodes: int, seed: int, env_kwargs: dict | None = None
 ) -> dict[str, float]:
@@ -59,13 +119,17 @@ def sweep(
 
 
 def main() -> None:
-    """Print the sweep (1100..1900 us in 50 us steps) as a table or JSON."""
+    """Print the throttle sweep (1100..1900 us in 50 us steps) or the free-flight hold rates."""
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
+    p.add_argument("--free-flight", action="store_true", help="the PD's 10 s hold rate at 5/10/20/50 Hz")
     args = p.parse_args()
-    result = sweep(list(np.arange(1100.0, 1901.0, 50.0)), episodes=args.episodes, seed=args.seed)
+    if args.free_flight:
+        result = free_flight_hold([5.0, 10.0, 20.0, 50.0], episodes=args.episodes, seed=args.seed)
+    else:
+        result = sweep(list(np.arange(1100.0, 1901.0, 50.0)), episodes=args.episodes, seed=args.seed)
     if args.json:
         print(json.dumps(result))
         return
