@@ -87,8 +87,9 @@ class Trainer:
                 raise ValueError(f"--resume: checkpoint has no learner for task {name!r}")
             task.learner.load_state_dict(states[name])
             saved = meta["tasks"][name]
-            task.best_return = saved.get("best_return") or -math.inf
-            task.best_key = tuple(saved.get("best_key") or (task.best_return,))
+            if saved.get("best_by", "return") == self.cfg.run.best_by:  # else best/ restarts its search
+                task.best_return = saved.get("best_return") or -math.inf
+                task.best_key = tuple(saved.get("best_key") or (task.best_return,))
         self.updates = int(meta.get("updates", 0))
         self.elapsed_before = float(meta.get("elapsed_s", 0.0))
         log.info(
@@ -229,6 +230,7 @@ class Trainer:
                     "version": t.learner.version,
                     "best_return": t.best_return if math.isfinite(t.best_return) else None,
                     "best_key": list(t.best_key) if math.isfinite(t.best_key[0]) else None,
+                    "best_by": self.cfg.run.best_by,
                     "eval_return": t.eval_return,
                     "eval_success": t.eval_success,
                     "eval_survival": t.eval_survival,

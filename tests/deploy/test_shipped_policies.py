@@ -5,6 +5,7 @@ A change to the envs, the actor network or the checkpoint format that breaks a s
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -12,22 +13,26 @@ import pytest
 
 from deploy.evaluate_checkpoint import load_policy
 from deploy.ship_eval import run_scenarios
-from envs.ship.scenarios import load_scenarios, suite
+from envs.ship.scenarios import layout_scenarios, load_scenarios, suite
 
 POLICIES = Path(__file__).resolve().parents[2] / "deploy" / "policies"
-RANDOM_SUITE = POLICIES / "scenarios" / "ship_random200.json"
-
-# policy dir -> minimum successes on _ship_suite() (23 scenarios): its measured figure at shipping
-SHIP_POLICIES = {"Ship-PathPlanning-v0": 21}
+SCENARIOS = POLICIES / "scenarios"
 
 
-def _ship_suite() -> list:
+def _path_planning_suite() -> list:
     """ship-seed plus the first 20 targets of the shipped random suite."""
-    return suite("ship-seed") + load_scenarios(RANDOM_SUITE)[:20]
+    return suite("ship-seed") + load_scenarios(SCENARIOS / "ship_random200.json")[:20]
+
+
+# policy dir -> (its small fixed suite, the minimum successes on it (its measured figure at shipping),
+#                how many leading scenarios must all succeed (path planning: the thesis' ship-seed))
+SHIP_POLICIES: dict[str, tuple[Callable[[], list], int, int]] = {
+    "Ship-PathPlanning-v0": (_path_planning_suite, 21, 3),
+}
 
 
 def test_random_suite_is_the_generated_one() -> None:
-    scenarios = load_scenarios(RANDOM_SUITE)
+    scenarios = load_scenarios(SCENARIOS / "ship_random200.json")
     assert len(scenarios) == 200
     starts = np.array([[s.start.x, s.start.y] for s in scenarios])
     targets = np.array([[s.target.x, s.target.y] for s in scenarios])
@@ -35,13 +40,19 @@ def test_random_suite_is_the_generated_one() -> None:
     assert dist.min() >= 1000.0 and dist.max() <= 3000.0
 
 
+def test_layout_suites_are_the_generated_ones() -> None:
+    assert load_scenarios(SCENARIOS / "ship_layouts200.json") == layout_scenarios(200, seed=7)
+    assert load_scenarios(SCENARIOS / "ship_piers200.json") == layout_scenarios(
+        200, seed=7, layouts=("piers",)
+    )
+
+
 @pytest.mark.parametrize("name", sorted(SHIP_POLICIES))
 def test_ship_policy_meets_its_success_figure(name: str) -> None:
     policy, cfg, task = load_policy(POLICIES / name)
     tc = next(t for t in cfg.all_tasks() if t.task_name == task)
-    scenarios = _ship_suite()
-    results, _ = run_scenarios(tc.env.id, tc.env.kwargs, policy, scenarios)
-    seed_results = results[:3]
-    assert all(r.success for r in seed_results), [r.as_dict() for r in seed_results]
+    make_suite, minimum, leading = SHIP_POLICIES[name]
+    results, _ = run_scenarios(tc.env.id, tc.env.kwargs, policy, make_suite())
+    assert all(r.success for r in results[:leading]), [r.as_dict() for r in results[:leading]]
     successes = sum(r.success for r in results)
-    assert successes >= SHIP_POLICIES[name], [r.name for r in results if not r.success]
+    assert successes >= minimum, [r.name for r in results if not r.success]

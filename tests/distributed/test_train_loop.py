@@ -55,9 +55,12 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     assert lines and all("env_steps_per_s" in x and "tasks" in x for x in lines)
     version, inserted = task.learner.version, result["env_steps"]
 
+    other = Trainer(load_config("pendulum", [*overrides, "run.best_by=survival"]), tmp_path, resume=True)
+    assert next(iter(other.tasks.values())).best_key == (float("-inf"),)  # another metric: a new search
     resumed = Trainer(load_config("pendulum", [*overrides, "run.max_env_steps=14000"]), tmp_path, resume=True)
     rtask = next(iter(resumed.tasks.values()))
     assert rtask.learner.version == version  # the lineage continues from the checkpoint
+    assert rtask.best_key == task.best_key == (task.best_return,)  # and so does best/'s search
     summary = resumed.run()
     assert rtask.learner.version > version
     assert summary["env_steps"] >= 14000
