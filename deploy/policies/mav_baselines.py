@@ -23,7 +23,6 @@ from envs.mav.goals import FreeFlightGoal
 from envs.mav.layout import OMEGA, POS, PPM, QUAT, VEL
 from envs.mav.normalise import ObservationNormaliser
 
-ENV_ID = "tether/MAV-StringClimb-v0"
 FREE_FLIGHT_ID = "tether/MAV-FreeFlight-v0"
 
 
@@ -106,14 +105,19 @@ def free_flight_hold(rates_hz: list[float], *, episodes: int, seed: int) -> dict
 
 
 def sweep(
-    throttles: list[float], *, episodes: int, seed: int, env_kwargs: dict | None = None
+    throttles: list[float],
+    *,
+    episodes: int,
+    seed: int,
+    env_id: str = "tether/MAV-StringClimb-v0",
+    env_kwargs: dict | None = None,
 ) -> dict[str, float]:
-    """Mean return per fixed throttle (keys ``"throttle_<us>"``) and of the random policy."""
+    """Mean return on ``env_id`` per fixed throttle (keys ``"throttle_<us>"``) and of the random policy."""
     out = {}
     for t in throttles:
-        result = evaluate(ENV_ID, ThrottleHold(t), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
+        result = evaluate(env_id, ThrottleHold(t), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
         out[f"throttle_{t:.0f}"] = result.mean_return
-    rand = evaluate(ENV_ID, UniformRandom(seed), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
+    rand = evaluate(env_id, UniformRandom(seed), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
     out["random"] = rand.mean_return
     return out
 
@@ -124,12 +128,14 @@ def main() -> None:
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
+    p.add_argument("--env", default="tether/MAV-StringClimb-v0", help="the throttle sweep's env")
     p.add_argument("--free-flight", action="store_true", help="the PD's 10 s hold rate at 5/10/20/50 Hz")
     args = p.parse_args()
     if args.free_flight:
         result = free_flight_hold([5.0, 10.0, 20.0, 50.0], episodes=args.episodes, seed=args.seed)
     else:
-        result = sweep(list(np.arange(1100.0, 1901.0, 50.0)), episodes=args.episodes, seed=args.seed)
+        throttles = list(np.arange(1100.0, 1901.0, 50.0))
+        result = sweep(throttles, episodes=args.episodes, seed=args.seed, env_id=args.env)
     if args.json:
         print(json.dumps(result))
         return
