@@ -20,4 +20,6 @@ def test_throttle_hold_moves_the_motors_toward_its_target_and_the_servos_to_trim
     obs = np.zeros((1, 23), np.float32)  # normalised PPM 0 = 1500 us on every channel
     action = ThrottleHold(1750.0, cfg).act(obs)
     assert action[0, 0] == action[0, 1] == 1.0  # 250 us to go: the full 200 us step
-    np.testing.assert_allclose(action[0, 2:], (np.array(cfg.action.trim_us[2:]) - 1500.0) / cfg.action.zeta_us)
+    np.testing.assert_allclose(
+        action[0, 2:], (np.array(cfg.action.trim_us[2:]) - 1500.0) / cfg.action.zeta_us
+    )
