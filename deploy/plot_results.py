@@ -1,6 +1,6 @@
-"""Learning curves for ``deploy/policies/RESULTS.md``: eval return vs env steps from run ``metrics.jsonl``.
+"""Learning curves for ``deploy/policies/RESULTS.md``: an eval metric vs env steps from ``metrics.jsonl``.
 
-``python -m deploy.plot_results OUT.png RUN_DIR [RUN_DIR ...] [--title T]``
+``python -m deploy.plot_results OUT.png RUN_DIR [RUN_DIR ...] [--title T] [--metric return|success|survival]``
 """
 
 from __future__ import annotations
@@ -9,9 +9,15 @@ import argparse
 import json
 from pathlib import Path
 
+METRICS = {
+    "return": "eval return (noise-free)",
+    "success": "eval success rate",
+    "survival": "eval survival rate",
+}
 
-def eval_curve(run_dir: Path) -> tuple[list[float], list[int], list[float]]:
-    """(wall seconds, env steps, eval return) at every change of the first task's eval return.
+
+def eval_curve(run_dir: Path, metric: str = "return") -> tuple[list[float], list[int], list[float]]:
+    """(wall seconds, env steps, value) at every change of the first task's ``eval_<metric>``.
 
     A resumed run appends to the same file with its clock restarted; its times are offset to follow on.
     """
@@ -22,7 +28,7 @@ def eval_curve(run_dir: Path) -> tuple[list[float], list[int], list[float]]:
         if row["t"] < prev_t:
             offset += prev_t
         prev_t = row["t"]
-        value = next(iter(row["tasks"].values())).get("eval_return")
+        value = next(iter(row["tasks"].values())).get(f"eval_{metric}")
         if value is not None and value != last:
             t.append(offset + row["t"])
             steps.append(row["env_steps"])
@@ -31,8 +37,8 @@ def eval_curve(run_dir: Path) -> tuple[list[float], list[int], list[float]]:
     return t, steps, returns
 
 
-def plot(out: Path, runs: list[Path], title: str) -> None:
-    """One line per run: eval return vs env steps, wall minutes in the second panel."""
+def plot(out: Path, runs: list[Path], title: str, metric: str = "return") -> None:
+    """One line per run: the eval metric vs env steps, wall minutes in the second panel."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -40,10 +46,10 @@ def plot(out: Path, runs: list[Path], title: str) -> None:
 
     fig, (ax, ax_t) = plt.subplots(1, 2, figsize=(10, 4))
     for run in runs:
-        t, steps, returns = eval_curve(run)
+        t, steps, returns = eval_curve(run, metric)
         ax.plot(steps, returns, marker=".", label=run.name)
         ax_t.plot([s / 60 for s in t], returns, marker=".", label=run.name)
-    ax.set(xlabel="env steps", ylabel="eval return (noise-free)", title=title)
+    ax.set(xlabel="env steps", ylabel=METRICS[metric], title=title)
     ax_t.set(xlabel="wall clock [min] on this 2-core machine", title=title)
     ax.legend(fontsize=8)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -57,8 +63,9 @@ def main() -> None:
     p.add_argument("out", type=Path)
     p.add_argument("runs", type=Path, nargs="+")
     p.add_argument("--title", default="")
+    p.add_argument("--metric", choices=sorted(METRICS), default="return")
     args = p.parse_args()
-    plot(args.out, args.runs, args.title)
+    plot(args.out, args.runs, args.title, args.metric)
 
 
 if __name__ == "__main__":
