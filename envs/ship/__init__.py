@@ -26,13 +26,26 @@ DEFAULTS = {
 MAX_EPISODE_STEPS = 600  # control periods (600 s at the default 1 s)
 
 
+def _merged(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``update`` merged in key by key, nested dicts recursively (``None`` clears a part)."""
+    out = dict(base)
+    for key, value in update.items():
+        nested = isinstance(value, dict) and isinstance(out.get(key), dict)
+        out[key] = _merged(out[key], value) if nested else value
+    return out
+
+
 def task_config(
     env_id: str, config: ShipTaskConfig | dict[str, Any] | None = None, **fields: Any
 ) -> ShipTaskConfig:
-    """The validated config of ``env_id``: its defaults, updated by ``config`` then by ``fields``."""
+    """The validated config of ``env_id``: its defaults, updated by ``config`` then by ``fields``.
+
+    Nested parts merge field by field: ``obstacles={"range_m": 1500}`` keeps Docking's pier layouts.
+    """
     if isinstance(config, ShipTaskConfig):
         config = config.model_dump()
-    return ShipTaskConfig.model_validate({**DEFAULTS[env_id].model_dump(), **(config or {}), **fields})
+    merged = _merged(_merged(DEFAULTS[env_id].model_dump(), config or {}), fields)
+    return ShipTaskConfig.model_validate(merged)
 
 
 def make_task(

@@ -47,6 +47,19 @@ def test_vector_env_steps_and_reward_is_weighted_vector(env_id: str) -> None:
         np.testing.assert_array_equal(info[f"reward_{name}"], vec[:, i])
 
 
+def test_nested_config_fields_merge_onto_the_tasks_defaults() -> None:
+    from envs.ship import task_config
+
+    cfg = task_config(DOCKING, obstacles={"range_m": 1500.0}, goal={"direction_weight": 0.3})
+    assert cfg.obstacles.layouts == ("piers",) and cfg.obstacles.range_m == 1500.0  # docking's own layouts
+    assert cfg.goal.terminate_on_success and cfg.goal.success_bonus == 100.0
+    assert cfg.goal.direction_weight == 0.3
+    sensors = [{"name": "bow", "x_m": 87.5, "y_m": 0.0, "angle_deg": 0.0}]
+    only_bow = task_config(OBSTACLE, obstacles={"sensors": sensors}).obstacles.sensors
+    assert [s.name for s in only_bow] == ["bow"]  # a list replaces the default list
+    assert task_config(DOCKING, config={"obstacles": None}, goal={}).obstacles is None  # None clears a part
+
+
 def test_docking_objectives_and_custom_weights() -> None:
     task = make_task(DOCKING, 4, weights={"goal": 2.0, "obstacle": 0.5})
     assert task.objective_names == ("goal", "direction", "obstacle", "contact", "leave_map")
