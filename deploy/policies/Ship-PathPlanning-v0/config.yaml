@@ -1,7 +1,7 @@
-# Ship path planning (issue 7): TD3 with 3-step returns on a 5 s control period, so that one
-# 900 s episode (the random suite's time limit) is 180 decisions and gamma 0.99 spans ~500 s.
-# Targets 500-3000 m from random starts at any heading; tighter goal Gaussian (250 m) than the thesis'
-# 500 m so that passing within 100 m is worth more than passing at 300 m.
+# Ship path planning, second stage (issue 7): ship_path_planning.yaml, but reaching the target (100 m)
+# ends the episode with a bonus of 100. The first stage's policy circles targets 1.0-1.5 km away at
+# 100-250 m (inside its turning circle) because the Gaussian pays nearly as much there as at the target;
+# the bonus pays only for arriving. Started from the shipped first-stage checkpoint (see its README).
 env:
   id: tether/Ship-PathPlanning-v0
   kwargs:
@@ -12,6 +12,8 @@ env:
       covariance_m2: [[62500.0, 0.0], [0.0, 62500.0]]
       direction_weight: 0.5
       target_distance_m: [500.0, 3000.0]
+      terminate_on_success: true
+      success_bonus: 100.0
 agent:
   algo: td3
   actor_hidden: [256, 256]
@@ -42,6 +44,7 @@ run:
   eval_every_s: 60
   eval_episodes: 20
   checkpoint_every_s: 120
+  best_by: success
   progress_bar: false
 rerun:
   mode: "off"
