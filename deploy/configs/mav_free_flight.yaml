@@ -5,10 +5,14 @@
 # Nominal MAV (no domain randomisation): a hand-tuned attitude PD holds 0 % of releases at any rate under
 # the default randomisation (deploy/policies/mav_baselines.py --free-flight). Gaussian exploration noise is
 # small because an action integrates into the PPM: noise becomes a random walk of the throttle.
+# The goal's climb term is off and gamma is 0.995 (a 4 s horizon at 50 Hz): with climb reward and gamma
+# 0.99 the first 50 Hz run learnt to climb out of the cone in 1.2 s (runs/mav_ff50, RESULTS.md).
 env:
   id: tether/MAV-FreeFlight-v0
   kwargs:
     randomise: false
+    goal:
+      climb_weight: 0.0
     max_episode_steps: 500          # 10 s at 50 Hz
     config:
       control_hz: 50.0
@@ -20,7 +24,7 @@ agent:
   actor_lr: 3.0e-4
   critic_lr: 3.0e-4
   tau: 0.005
-  gamma: 0.99
+  gamma: 0.995
   batch_size: 256
   n_step: 3
 actors:
