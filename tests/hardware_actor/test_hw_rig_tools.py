@@ -118,6 +118,7 @@ def test_stop_file_puts_the_ppm_at_failsafe_within_one_control_period(
 
 def test_first_ctrl_c_raises_the_estop_and_a_second_interrupts(tmp_path: Path, wait_until) -> None:
     estop = EStop(tmp_path / "STOP")
+    before = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN under nohup / a background job
     with estop.on_sigint():
         assert not estop()
         os.kill(os.getpid(), signal.SIGINT)
@@ -125,7 +126,7 @@ def test_first_ctrl_c_raises_the_estop_and_a_second_interrupts(tmp_path: Path, w
         with pytest.raises(KeyboardInterrupt):
             os.kill(os.getpid(), signal.SIGINT)
             wait_until(lambda: False, timeout=1.0)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before  # the previous handler is back
 
 
 def test_cli_stop_writes_and_clears_the_stop_file(tmp_path: Path, capsys) -> None:
