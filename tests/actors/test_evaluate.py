@@ -6,17 +6,8 @@ import numpy as np
 import pytest
 
 from actors.evaluate import EvalResult, evaluate
+from deploy.policies.ship_baselines import HoldRudder as Hold
 from distributed.evaluation import selection_key
-
-
-class Hold:
-    """A fixed action for every observation (rudder, in [-1, 1])."""
-
-    def __init__(self, value: float) -> None:
-        self.value = value
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        return np.full((len(obs), 1), self.value, np.float32)
 
 
 def test_success_is_the_envs_flag_at_any_step():

@@ -115,17 +115,8 @@ def test_a_scenario_longer_than_the_env_time_limit_is_flown_to_its_end():
     assert np.hypot(*(path[-1] - [300.0, 0.0])) == pytest.approx(result.final_distance_m, abs=10.0)
 
 
-class _Hold:
-    """A fixed rudder command."""
-
-    def __init__(self, rudder: float) -> None:
-        self.rudder = rudder
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        return np.full((len(obs), 1), self.rudder, np.float32)
-
-
 def test_obstacle_scenarios_pass_only_without_contact():
+    from deploy.policies.ship_baselines import HoldRudder
     from deploy.ship_eval import run_scenarios
     from envs.ship.scenarios import Point, Scenario, Start
 
@@ -140,7 +131,7 @@ def test_obstacle_scenarios_pass_only_without_contact():
     )  # fmt: skip
     kwargs = {"ship": {"control_period_s": 5.0}}
     results, paths = run_scenarios(
-        "tether/Ship-ObstacleAvoidance-v0", kwargs, _Hold(0.0), [wall_ahead, wall_beside]
+        "tether/Ship-ObstacleAvoidance-v0", kwargs, HoldRudder(0.0), [wall_ahead, wall_beside]
     )
     ahead, beside = results
     assert ahead.contact and not ahead.survived and not ahead.success
