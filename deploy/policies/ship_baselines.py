@@ -47,7 +47,9 @@ def score(config: str, scenarios: str) -> dict[str, int]:
     suite = load_scenarios(scenarios)
     policies: dict[str, object] = {"straight": HoldRudder(0.0), "full_rudder": HoldRudder(1.0)}
     probe = make_vector_env(cfg.env.id, 1, **cfg.env.kwargs)
-    if probe.task.config.goal is not None:
+    has_goal = probe.task.config.goal is not None
+    probe.close()
+    if has_goal:
         policies["steer_to_target"] = SteerToTarget()
     out = {}
     for name, policy in policies.items():
