@@ -46,7 +46,7 @@ def _train(args: argparse.Namespace) -> int:
         cfg = load_config(args.config, overrides)
         stem = Path(args.config).stem if args.config else "default"
         run_dir = Path(args.run_dir or f"runs/{stem}-{time.strftime('%Y%m%d-%H%M%S')}")
-    trainer = Trainer(cfg, run_dir, resume=args.resume is not None)
+    trainer = Trainer(cfg, run_dir, resume=args.resume is not None, init_from=args.init_from)
     signal.signal(signal.SIGTERM, lambda *_: trainer.stop())
     summary = trainer.run()
     print(f"run finished: {summary['env_steps']} env steps, {summary['updates']} updates")
@@ -137,6 +137,11 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--max-seconds", type=float)
     t.add_argument(
         "--resume", metavar="RUN_DIR", help="continue a run: its checkpoint, version lineage and replay"
+    )
+    t.add_argument(
+        "--init-from",
+        metavar="CHECKPOINT",
+        help="start a new run from this checkpoint's networks (empty replay), e.g. a shipped policy",
     )
     t.add_argument("--address", help="join a cluster: auto or HOST:PORT (default: start a local Ray)")
     t.add_argument(

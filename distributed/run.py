@@ -59,9 +59,15 @@ class _Task:
 
 
 class Trainer:
-    """One training run in ``run_dir``; ``resume=True`` continues its checkpoint and replay on disk."""
+    """One training run in ``run_dir``; ``resume=True`` continues its checkpoint and replay on disk.
+    ``init_from`` (a checkpoint directory) instead starts a new run from that checkpoint's networks and
+    optimisers, with an empty replay: fine-tuning on a changed reward, or a curriculum across tasks."""
 
-    def __init__(self, cfg: ExperimentConfig, run_dir: Path, *, resume: bool = False) -> None:
+    def __init__(
+        self, cfg: ExperimentConfig, run_dir: Path, *, resume: bool = False, init_from: Path | None = None
+    ) -> None:
+        if resume and init_from is not None:
+            raise ValueError("--resume and --init-from exclude each other: resume continues a run")
         self.cfg, self.run_dir = cfg, Path(run_dir)
         torch.set_num_threads(cfg.learner.torch_threads)
         self.tasks: dict[str, _Task] = {}
@@ -71,6 +77,8 @@ class Trainer:
                 raise ValueError(f"run.best_by: success, but {tc.env.id} reports no info['success']")
             learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
             self.tasks[tc.task_name] = _Task(tc, tc.task_name, learner, spec)
+        if init_from is not None:
+            self._init_weights(Path(init_from))
         self.run_dir.mkdir(parents=True, exist_ok=True)  # only once the config has been checked
         (self.run_dir / "config.json").write_text(cfg.model_dump_json(indent=1))
         self.updates = 0
@@ -79,6 +87,20 @@ class Trainer:
             self._restore()
         self.stop_event = threading.Event()
         self.diverged = False
+
+    def _init_weights(self, directory: Path) -> None:
+        states, _ = load_run_checkpoint(directory)
+        for name, task in self.tasks.items():
+            state = states.get(name, next(iter(states.values())) if len(states) == 1 else None)
+            if state is None:
+                has = sorted(states)
+                raise ValueError(f"--init-from {directory}: no learner for task {name!r} (has {has})")
+            try:
+                task.learner.load_state_dict(state)
+            except (RuntimeError, KeyError, ValueError) as e:
+                msg = f"--init-from {directory}: its networks do not fit task {name!r}: {e}"
+                raise ValueError(msg) from None
+        log.info("initialised from %s", directory)
 
     def _restore(self) -> None:
         states, meta = load_run_checkpoint(self.run_dir / "checkpoint")

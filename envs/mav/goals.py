@@ -62,13 +62,15 @@ class FreeFlightGoal(GoalConfig):
 
 
 class WaypointGoal(FreeFlightGoal):
-    """Next step: from a free-flight release, reach ``waypoint_m`` (world) and hover still there."""
+    """Next step: from a free-flight release, reach ``waypoint_m`` (world) and hover still there.
+    Success: within ``hover_radius_m`` of it for ``hold_s`` without a break."""
 
     waypoint_m: Vec3 = (0.0, 0.0, 1.5)
     distance_weight: NonNeg = 1.0
     hover_weight: NonNeg = 1.0
     hover_radius_m: PositiveFloat = 0.1
     hover_speed_m_s: PositiveFloat = 0.2
+    hold_s: PositiveFloat = 5.0
     climb_weight: float = 0.0
 
 
@@ -153,10 +155,20 @@ def free_flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoa
     return terms, done
 
 
+def waypoint_distance(obs: Array, goal: WaypointGoal) -> Array:
+    """Distance (N,) of the observed position from the waypoint."""
+    return np.linalg.norm(obs[:, POS] - np.asarray(goal.waypoint_m), axis=1)
+
+
+def at_waypoint(obs: Array, goal: WaypointGoal) -> NDArray[np.bool_]:
+    """Within ``hover_radius_m`` of the waypoint (the hold that success counts)."""
+    return waypoint_distance(obs, goal) <= goal.hover_radius_m
+
+
 def waypoint(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: WaypointGoal) -> tuple[Terms, Array]:
     """Waypoint: penalise the distance to the waypoint, reward being still close to it."""
     terms, done = _flight(obs, prev_ppm, cfg, goal)
-    dist = np.linalg.norm(obs[:, POS] - np.asarray(goal.waypoint_m), axis=1)
+    dist = waypoint_distance(obs, goal)
     speed = np.linalg.norm(obs[:, VEL], axis=1)
     terms["r_distance"] = -goal.distance_weight * dist
     terms["r_hover"] = goal.hover_weight * np.exp(

@@ -21,6 +21,7 @@ from envs.mav.sim import InitialState, MavSim
 Array = NDArray[np.float64]
 RewardFn = Callable[[Array, Array, MavConfig, Any], tuple[goals.Terms, NDArray[np.bool_]]]
 StartFn = Callable[[MavSim, Any, int, np.random.Generator], InitialState]
+AtGoalFn = Callable[[Array, Any], NDArray[np.bool_]]
 
 
 def hanging_start(sim: MavSim, goal: StringClimbGoal, n: int, rng: np.random.Generator) -> InitialState:
@@ -45,18 +46,21 @@ def release_start(sim: MavSim, goal: FreeFlightGoal, n: int, rng: np.random.Gene
 
 @dataclass(frozen=True)
 class GoalSpec:
-    """What distinguishes one goal: its config class, episode start and reward/termination function."""
+    """What distinguishes one goal: its config class, episode start and reward/termination function.
+    With ``at_goal``, the episode succeeds (``info["success"]``) once it has been at the goal for the
+    goal config's ``hold_s`` without a break."""
 
     config: type[GoalConfig]
     start: StartFn
     reward: RewardFn
+    at_goal: AtGoalFn | None = None
 
 
 GOALS: dict[str, GoalSpec] = {
     "string_climb": GoalSpec(StringClimbGoal, hanging_start, goals.string_climb),
     "cylinder_climb": GoalSpec(CylinderClimbGoal, hanging_start, goals.cylinder_climb),
     "free_flight": GoalSpec(FreeFlightGoal, release_start, goals.free_flight),
-    "waypoint": GoalSpec(WaypointGoal, release_start, goals.waypoint),
+    "waypoint": GoalSpec(WaypointGoal, release_start, goals.waypoint, goals.at_waypoint),
 }
 
 
@@ -97,12 +101,14 @@ class MavTask:
         bound = np.inf if self.raw_observation else self.normaliser.clip
         self.single_observation_space = spaces.Box(-bound, bound, (OBS_DIM,), np.float32)
         self.single_action_space = spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
+        self.held_s = np.zeros(num_envs)  # time at the goal without a break (goals with ``at_goal``)
 
     def reset(self, rows: NDArray[np.bool_], rng: np.random.Generator) -> None:
         """Start new episodes (fresh randomised parameters) in ``rows``."""
         n = int(rows.sum())
         if n:
             self.sim.reset(rows, rng, self.spec.start(self.sim, self.goal, n, rng))
+            self.held_s[rows] = 0.0
 
     def step(self, action: Array) -> tuple[Array, NDArray[np.bool_], Info]:
         """One control period; reward terms and string statistics in ``info``."""
@@ -129,6 +135,11 @@ class MavTask:
             "true_acc": phys.acc.T.copy(),
             "true_alpha": phys.alpha.T.copy(),
         }
+        if self.spec.at_goal is not None:
+            at = self.spec.at_goal(raw, self.goal)
+            self.held_s = np.where(at, self.held_s + 1.0 / self.cfg.control_hz, 0.0)
+            info["held_s"] = self.held_s.copy()
+            info["success"] = self.held_s >= self.goal.hold_s - 1e-9
         return reward, terminated, info
 
     def observe(self) -> NDArray[np.float32]:

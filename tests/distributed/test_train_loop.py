@@ -8,6 +8,7 @@ import threading
 import time
 
 import pytest
+import torch
 
 from deploy.config_loader import load_config
 from distributed.run import Trainer
@@ -68,6 +69,17 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     assert meta["tasks"]["FaultyPendulum-v0"]["version"] == rtask.learner.version
     sizes = summary["tasks"]["FaultyPendulum-v0"]["replay_size"]
     assert sizes["sim"] >= inserted - 200  # the replay came back from disk (at most one interval lost)
+
+    # --init-from: a new run (another task name) starts from those networks, with nothing else carried over
+    fresh = Trainer(load_config("pendulum", overrides), tmp_path / "fine", init_from=tmp_path / "checkpoint")
+    ftask = next(iter(fresh.tasks.values()))
+    saved = torch.load(tmp_path / "checkpoint" / "FaultyPendulum-v0.pt", weights_only=False)["actor"]
+    for key, value in ftask.learner.actor.state_dict().items():
+        assert torch.equal(value, saved[key]), key
+    assert fresh.updates == 0 and fresh.elapsed_before == 0.0 and ftask.best_key == (float("-inf"),)
+    with pytest.raises(ValueError, match="do not fit task 'MAV-FreeFlight-v0'"):
+        Trainer(load_config("mav_free_flight", []), tmp_path / "mav", init_from=tmp_path / "checkpoint")
+    assert not (tmp_path / "mav").exists()  # refused before the run directory was made
 
 
 def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):

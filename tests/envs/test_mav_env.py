@@ -200,3 +200,23 @@ def test_free_flight_starts_slack_near_hover_and_autoresets() -> None:
             assert "final_obs" in info
         ended |= term
     assert ended.any()  # unstable hover: some MAVs lean on the string or leave the cone
+
+
+def test_waypoint_succeeds_after_holding_near_it_without_a_break() -> None:
+    from envs.mav.tasks import MavTask
+
+    rows = np.ones(4, bool)
+    rng = np.random.default_rng(0)
+    always = MavTask(4, "waypoint", goal={"hover_radius_m": 50.0, "hold_s": 1.0}, randomise=False)
+    never = MavTask(4, "waypoint", goal={"hover_radius_m": 1e-6, "hold_s": 1.0}, randomise=False)
+    for task in (always, never):
+        task.reset(rows, rng)
+    hold = np.zeros((4, 4))
+    flags = []
+    for _ in range(6):  # 5 Hz: the 5th step completes 1 s at the waypoint
+        flags.append(always.step(hold)[2]["success"].copy())
+        assert not never.step(hold)[2]["success"].any()
+    assert [bool(f.all()) for f in flags] == [False] * 4 + [True, True]
+    assert never.held_s.max() == 0.0
+    always.reset(np.array([True, False, False, False]), rng)
+    assert always.held_s[0] == 0.0 and always.held_s[1] == pytest.approx(1.2)
