@@ -66,7 +66,8 @@ class WaypointGoal(FreeFlightGoal):
     Success: within ``hover_radius_m`` of it for ``hold_s`` without a break."""
 
     waypoint_m: Vec3 = (0.0, 0.0, 1.5)
-    distance_weight: NonNeg = 1.0
+    approach_weight: NonNeg = 1.0  # times exp(-distance / approach_scale_m): positive, so staying alive pays
+    approach_scale_m: PositiveFloat = 0.3
     hover_weight: NonNeg = 1.0
     hover_radius_m: PositiveFloat = 0.1
     hover_speed_m_s: PositiveFloat = 0.2
@@ -166,11 +167,12 @@ def at_waypoint(obs: Array, goal: WaypointGoal) -> NDArray[np.bool_]:
 
 
 def waypoint(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: WaypointGoal) -> tuple[Terms, Array]:
-    """Waypoint: penalise the distance to the waypoint, reward being still close to it."""
+    """Waypoint: reward being near the waypoint (positive everywhere, so ending the flight early never
+    pays) and, more sharply, being still within about ``hover_radius_m`` of it."""
     terms, done = _flight(obs, prev_ppm, cfg, goal)
     dist = waypoint_distance(obs, goal)
     speed = np.linalg.norm(obs[:, VEL], axis=1)
-    terms["r_distance"] = -goal.distance_weight * dist
+    terms["r_approach"] = goal.approach_weight * np.exp(-dist / goal.approach_scale_m)
     terms["r_hover"] = goal.hover_weight * np.exp(
         -((dist / goal.hover_radius_m) ** 2 + (speed / goal.hover_speed_m_s) ** 2)
     )

@@ -182,7 +182,8 @@ def test_goal_rules_from_geometry_only() -> None:
     away = goals.waypoint(_obs((wp.waypoint_m[0] + 0.3, wp.waypoint_m[1], wp.waypoint_m[2])), prev, cfg, wp)[
         0
     ]
-    assert at["r_hover"][0] == pytest.approx(wp.hover_weight) and away["r_distance"][0] < at["r_distance"][0]
+    assert at["r_hover"][0] == pytest.approx(wp.hover_weight)
+    assert 0.0 < away["r_approach"][0] < at["r_approach"][0]
 
 
 def test_free_flight_starts_slack_near_hover_and_autoresets() -> None:
