@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import signal
 import subprocess
 import sys
 import time
@@ -47,7 +46,6 @@ def _train(args: argparse.Namespace) -> int:
         stem = Path(args.config).stem if args.config else "default"
         run_dir = Path(args.run_dir or f"runs/{stem}-{time.strftime('%Y%m%d-%H%M%S')}")
     trainer = Trainer(cfg, run_dir, resume=args.resume is not None, init_from=args.init_from)
-    signal.signal(signal.SIGTERM, lambda *_: trainer.stop())
     summary = trainer.run()
     print(f"run finished: {summary['env_steps']} env steps, {summary['updates']} updates")
     print(f"checkpoint: {run_dir / 'checkpoint'}   metrics: {run_dir / 'metrics.jsonl'}")

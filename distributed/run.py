@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import math
+import signal
 import threading
 import time
 from dataclasses import dataclass, field
@@ -298,6 +299,7 @@ class Trainer:
         """Train until a limit, :meth:`stop` or Ctrl-C; always leaves ``RUN_DIR/checkpoint``."""
         rc = self.cfg.run
         self._start()
+        previous_sigterm = self._stop_on_sigterm()
         self.t0 = time.monotonic()
         self.last_eval: dict[str, float] = {}
         self.last_losses: dict[str, dict[str, float]] = {}
@@ -349,6 +351,8 @@ class Trainer:
         finally:
             log.info("stopping (stop requested: %s)", self.stop_event.is_set())
             self._shutdown(progress)
+            if previous_sigterm is not None:
+                signal.signal(signal.SIGTERM, previous_sigterm)
         return {**snapshot, "env_steps": env_steps, "updates": self.updates, "run_dir": str(self.run_dir)}
 
     def _shutdown(self, progress: Progress) -> None:
@@ -366,6 +370,14 @@ class Trainer:
         ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
         progress.close()
         self.rerun.close()
+
+    def _stop_on_sigterm(self) -> Any:
+        """SIGTERM (a scheduler, ``kill``) stops the run like :meth:`stop`; ``ray.init`` replaces any
+        earlier handler with a ``sys.exit``, so this is set after Ray starts. Returns the handler it
+        replaced (``None`` off the main thread, where signals cannot be handled)."""
+        if threading.current_thread() is not threading.main_thread():
+            return None
+        return signal.signal(signal.SIGTERM, lambda *_: self.stop())
 
     def stop(self) -> None:
         """Ask :meth:`run` to finish (thread-safe)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -112,3 +113,29 @@ def test_rerun_off_survives_yaml(tmp_path):
     path.write_text("rerun: {mode: off}\n")  # YAML 1.1 reads this off as False
     assert load_config(path).rerun.mode == "off"
     assert load_config("pendulum", ["rerun.mode=off"]).rerun.mode == "off"
+
+
+@pytest.mark.ray
+@pytest.mark.slow
+def test_sigterm_stops_a_run_cleanly_with_a_final_checkpoint(tmp_path):
+    run_dir = tmp_path / "run"
+    args = ["train", "--config", "pendulum", "--run-dir", str(run_dir), "--set", "run.progress_bar=false"]
+    proc = subprocess.Popen(
+        [*TETHER, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT
+    )
+    try:
+        while not _has_trained(run_dir / "metrics.jsonl"):  # training, not still starting Ray
+            with pytest.raises(subprocess.TimeoutExpired):  # the run must not end by itself
+                proc.wait(timeout=0.5)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=180)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err[-3000:]
+    assert "stopping (stop requested: True)" in err and "run finished:" in out
+    assert json.loads((run_dir / "checkpoint" / "meta.json").read_text())["env_steps"] > 0
+
+
+def _has_trained(metrics: Path) -> bool:
+    lines = metrics.read_text().split("\n")[:-1] if metrics.is_file() else []  # the last may be partial
+    return any(json.loads(x)["env_steps"] > 0 for x in lines)
