@@ -123,19 +123,21 @@ def sweep(
 
 
 def main() -> None:
-    """Print the throttle sweep (1100..1900 us in 50 us steps) or the free-flight hold rates."""
+    """Print the throttle sweep (1100..1900 us in 50 us steps, at ``--hz``) or the free-flight hold rates."""
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.add_argument("--env", default="tether/MAV-StringClimb-v0", help="the throttle sweep's env")
+    p.add_argument("--hz", type=float, default=5.0, help="the sweep's control rate (30 s episodes)")
     p.add_argument("--free-flight", action="store_true", help="the PD's 10 s hold rate at 5/10/20/50 Hz")
     args = p.parse_args()
     if args.free_flight:
         result = free_flight_hold([5.0, 10.0, 20.0, 50.0], episodes=args.episodes, seed=args.seed)
     else:
         throttles = list(np.arange(1100.0, 1901.0, 50.0))
-        result = sweep(throttles, episodes=args.episodes, seed=args.seed, env_id=args.env)
+        kwargs = {"config": {"control_hz": args.hz}, "max_episode_steps": round(30 * args.hz)}
+        result = sweep(throttles, episodes=args.episodes, seed=args.seed, env_id=args.env, env_kwargs=kwargs)
     if args.json:
         print(json.dumps(result))
         return
