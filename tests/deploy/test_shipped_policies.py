@@ -60,15 +60,19 @@ def test_ship_policy_meets_its_success_figure(name: str) -> None:
     assert successes >= minimum, [r.name for r in results if not r.success]
 
 
-# policy dir -> the minimum fraction of 40 noise-free episodes (seed 0) that run to the time limit
-MAV_POLICIES = {"MAV-FreeFlight-v0": 0.875}  # 35/40 at shipping (5 Hz free flight held 10 s)
+# policy dir -> (the EvalResult rate it is judged by, its minimum over 40 noise-free episodes, seed 0)
+MAV_POLICIES = {
+    "MAV-FreeFlight-v0": ("survival_rate", 0.875),  # 35/40 at shipping (5 Hz free flight held 10 s)
+    "MAV-Waypoint-v0": ("success_rate", 0.95),  # 40/40 at shipping (10 Hz, 5 s within 0.1 m)
+}
 
 
 @pytest.mark.parametrize("name", sorted(MAV_POLICIES))
-def test_mav_policy_still_holds_free_flight(name: str) -> None:
+def test_mav_policy_meets_its_figure(name: str) -> None:
     from actors.evaluate import evaluate
 
     policy, cfg, task = load_policy(POLICIES / name)
     tc = next(t for t in cfg.all_tasks() if t.task_name == task)
     result = evaluate(tc.env.id, policy, episodes=40, seed=0, env_kwargs=tc.env.kwargs)
-    assert result.survival_rate >= MAV_POLICIES[name], result.survived
+    rate, minimum = MAV_POLICIES[name]
+    assert getattr(result, rate) >= minimum, (result.survived, result.success)
