@@ -46,6 +46,11 @@ class TaskConfig(_Strict):
     env: EnvConfig = EnvConfig()
     agent: AgentConfig = AgentConfig()
     actors: ActorConfig = ActorConfig()
+    demos: list[str] = Field(
+        default_factory=list,
+        description="folders of source=demo transitions (tether rig record, deploy.policies.record_demos)"
+        " stored in this task's replay when the run starts",
+    )
 
     @property
     def task_name(self) -> str:
@@ -100,6 +105,7 @@ class ExperimentConfig(_Strict):
     env: EnvConfig = EnvConfig()
     agent: AgentConfig = AgentConfig()
     actors: ActorConfig = ActorConfig()
+    demos: list[str] = Field(default_factory=list, description="the first task's demos (see TaskConfig)")
     tasks: list[TaskConfig] = Field(default_factory=list)
     replay: ReplayConfig = ReplayConfig()
     learner: LearnerLoopConfig = LearnerLoopConfig()
@@ -117,4 +123,4 @@ class ExperimentConfig(_Strict):
 
     def all_tasks(self) -> list[TaskConfig]:
         """Every task of the run, the top-level one first."""
-        return [TaskConfig(env=self.env, agent=self.agent, actors=self.actors), *self.tasks]
+        return [TaskConfig(env=self.env, agent=self.agent, actors=self.actors, demos=self.demos), *self.tasks]

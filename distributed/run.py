@@ -24,6 +24,7 @@ from actors.rerun_log.viewer import how_to_open, resolve
 from distributed.checkpoints import load_run_checkpoint, save_run_checkpoint
 from distributed.cluster import start_ray
 from distributed.config import ExperimentConfig, TaskConfig
+from distributed.demos import read_demos
 from distributed.env_spec import EnvSpec, env_spec
 from distributed.evaluation import evaluate_remote, selection_key
 from distributed.replay_client import ReplayClient
@@ -34,6 +35,7 @@ from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
 from distributed.weights import WeightStore, publish
+from learner.batch import TransitionBatch
 from learner.ddpg import DDPGLearner
 
 log = logging.getLogger(__name__)
@@ -57,6 +59,7 @@ class _Task:
     best_return: float = -math.inf
     best_key: tuple[float, ...] = (-math.inf,)
     restarts: int = 0
+    demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)
 
 
 class Trainer:
@@ -77,7 +80,8 @@ class Trainer:
             if cfg.run.best_by == "success" and not spec.reports_success:
                 raise ValueError(f"run.best_by: success, but {tc.env.id} reports no info['success']")
             learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
-            self.tasks[tc.task_name] = _Task(tc, tc.task_name, learner, spec)
+            demos = read_demos(tc.demos, spec)
+            self.tasks[tc.task_name] = _Task(tc, tc.task_name, learner, spec, demos=demos)
         if init_from is not None:
             self._init_weights(Path(init_from))
         self.run_dir.mkdir(parents=True, exist_ok=True)  # only once the config has been checked
@@ -102,6 +106,14 @@ class Trainer:
                 msg = f"--init-from {directory}: its networks do not fit task {name!r}: {e}"
                 raise ValueError(msg) from None
         log.info("initialised from %s", directory)
+
+    def _store_demos(self, task: _Task) -> None:
+        if not task.demos:
+            return
+        timeout = self.cfg.run.call_timeout_s
+        ray.get([self.shards[0].insert.remote(task.name, b, key) for key, b in task.demos], timeout=timeout)
+        rows = sum(len(b) for _, b in task.demos)
+        log.info("%s: %d demo transitions from %s", task.name, rows, ", ".join(task.cfg.demos))
 
     def _restore(self) -> None:
         states, meta = load_run_checkpoint(self.run_dir / "checkpoint")
@@ -146,6 +158,7 @@ class Trainer:
             prefetch=self.cfg.learner.prefetch_batches,
         )
         for task in self.tasks.values():
+            self._store_demos(task)
             self._publish(task)
             for i in range(task.cfg.actors.num_actors):
                 task.actors.append(self._make_actor(task, i))
