@@ -55,6 +55,7 @@ class Table:
         self.max_priority = 1.0
         self.actor_ids: list[str] = []
         self.stats = TableStats()
+        self.settled_inserts = 0  # rows the rate limiter counts as already sampled (see settle_limiter)
 
     @property
     def size(self) -> int:
@@ -98,7 +99,7 @@ class Table:
         spi = self.cfg.samples_per_insert
         if spi is None or self.size < self.cfg.min_size:
             return False
-        inserted = sum(self.stats.inserted.values()) - self.cfg.min_size
+        inserted = sum(self.stats.inserted.values()) - max(self.cfg.min_size, self.settled_inserts)
         sampled = sum(self.stats.sampled.values())
         return spi * inserted - sampled > self.cfg.samples_per_insert_buffer
 
@@ -109,9 +110,16 @@ class Table:
         spi = self.cfg.samples_per_insert
         if spi is None:
             return True
-        inserted = sum(self.stats.inserted.values())
+        inserted = sum(self.stats.inserted.values()) - self.settled_inserts
         sampled = sum(self.stats.sampled.values())
         return sampled + batch_size <= spi * inserted + self.cfg.samples_per_insert_buffer
+
+    def settle_limiter(self) -> None:
+        """Count every row stored so far as sampled at the configured ratio: rows restored from disk were
+        trained on before the restart, so the learner waits for new inserts instead of running
+        ``samples_per_insert`` x (everything restored) updates on old data first."""
+        self.settled_inserts = sum(self.stats.inserted.values())
+        self.stats.sampled = dict.fromkeys(SOURCES, 0)
 
     def source_counts(self, batch_size: int, rng: np.random.Generator) -> dict[str, int]:
         """How many rows of the batch come from each source (configured fractions over non-empty rings)."""

@@ -337,9 +337,10 @@ class Trainer:
                     log.info("reached max_seconds=%.0f", rc.max_seconds)
                     break
                 learned = False
+                cap = self.cfg.learner.updates_per_env_step
                 for task in self.tasks.values():
                     self._supervise(task)
-                    if self._learn(task, env_steps):
+                    if (cap is None or self.updates < cap * env_steps) and self._learn(task, env_steps):
                         learned = True
                         self.updates += 1
                     self._evaluate(task, now)

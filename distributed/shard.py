@@ -80,6 +80,8 @@ class ReplayShard:
                     self.restored_rows += self.tables[task].insert(batch)
                     if key is not None:
                         self.keys.add(key)
+            for table in self.tables.values():
+                table.settle_limiter()
             if self.restored_rows:
                 log.info("replay shard %d restored %d rows from %s", shard, self.restored_rows, persist_dir)
 

@@ -73,3 +73,23 @@ def test_restored_data_samples_like_the_original(tmp_path):
     b = _shard(tmp_path)
     s = b.sample("mav", 32)
     assert s is not None and np.all(s.next_obs[:, 0] == s.reward + 1)
+
+
+def test_restored_rows_do_not_open_the_rate_limiter(tmp_path):
+    cfg = {"samples_per_insert": 1.0, "samples_per_insert_buffer": 5}
+    a = _shard(tmp_path, **cfg)
+    a.insert("mav", make_batch(100))
+    del a
+    b = _shard(tmp_path, **cfg)
+    assert b.restored_rows == 100
+
+    def drawable() -> int:
+        drawn = 0
+        while batch := b.sample("mav", 1):
+            drawn += len(batch)
+        return drawn
+
+    assert drawable() == 5  # the buffer only: the 100 restored rows were trained on before
+    assert not b.inserts_ahead("mav")
+    b.insert("mav", make_batch(10, start=100))
+    assert drawable() == 10  # one sample per new insert, as before the restart
