@@ -60,10 +60,11 @@ def test_ship_policy_meets_its_success_figure(name: str) -> None:
     assert successes >= minimum, [r.name for r in results if not r.success]
 
 
-# policy dir -> (the EvalResult rate it is judged by, its minimum over 40 noise-free episodes, seed 0)
+# policy dir -> (the EvalResult figure it is judged by, its minimum, episodes, seed)
 MAV_POLICIES = {
-    "MAV-FreeFlight-v0": ("survival_rate", 0.875),  # 35/40 at shipping (5 Hz free flight held 10 s)
-    "MAV-Waypoint-v0": ("success_rate", 0.95),  # 40/40 at shipping (10 Hz, 5 s within 0.1 m)
+    "MAV-FreeFlight-v0": ("survival_rate", 0.875, 40, 0),  # 35/40 at shipping (5 Hz free flight held 10 s)
+    "MAV-Waypoint-v0": ("success_rate", 0.95, 40, 0),  # 40/40 at shipping (10 Hz, 5 s within 0.1 m)
+    "MAV-StringClimb-v0": ("mean_return", 6.0, 200, 2),  # 6.75 at shipping (20 Hz); best fixed throttle 2.76
 }
 
 
@@ -73,6 +74,6 @@ def test_mav_policy_meets_its_figure(name: str) -> None:
 
     policy, cfg, task = load_policy(POLICIES / name)
     tc = next(t for t in cfg.all_tasks() if t.task_name == task)
-    result = evaluate(tc.env.id, policy, episodes=40, seed=0, env_kwargs=tc.env.kwargs)
-    rate, minimum = MAV_POLICIES[name]
-    assert getattr(result, rate) >= minimum, (result.survived, result.success)
+    figure, minimum, episodes, seed = MAV_POLICIES[name]
+    result = evaluate(tc.env.id, policy, episodes=episodes, seed=seed, env_kwargs=tc.env.kwargs)
+    assert getattr(result, figure) >= minimum, (result.survived, result.success)
