@@ -204,6 +204,11 @@ class Trainer:
 
     # --- learner loop -------------------------------------------------------------------------------
 
+    def _under_update_cap(self, task: _Task) -> bool:
+        """``learner.updates_per_env_step``: the task's updates stay within that many per env step of it."""
+        cap = self.cfg.learner.updates_per_env_step
+        return cap is None or task.learner.updates < cap * self.replay.inserted.get(task.name, 0)
+
     def _learn(self, task: _Task, env_steps: int) -> bool:
         """One update for ``task`` if replay allows it; returns whether an update happened."""
         try:
@@ -337,10 +342,9 @@ class Trainer:
                     log.info("reached max_seconds=%.0f", rc.max_seconds)
                     break
                 learned = False
-                cap = self.cfg.learner.updates_per_env_step
                 for task in self.tasks.values():
                     self._supervise(task)
-                    if (cap is None or self.updates < cap * env_steps) and self._learn(task, env_steps):
+                    if self._under_update_cap(task) and self._learn(task, env_steps):
                         learned = True
                         self.updates += 1
                     self._evaluate(task, now)

@@ -133,8 +133,12 @@ class ReplayShard:
         return self._table(task).update_priorities(keys, td_abs)
 
     def counts(self) -> dict[str, tuple[int, int]]:
-        """``(rows held, rows ever inserted)`` per task: one cheap call for the learner's bookkeeping."""
-        return {task: (t.size, sum(t.stats.inserted.values())) for task, t in self.tables.items()}
+        """``(rows held, env transitions ever inserted)`` per task (demos are not env steps): one cheap
+        call for the learner's bookkeeping."""
+        return {
+            task: (t.size, sum(n for s, n in t.stats.inserted.items() if s != "demo"))
+            for task, t in self.tables.items()
+        }
 
     def stats(self) -> dict[str, Any]:
         """Sizes, insert/sample counts per source and the newest policy version seen per actor."""

@@ -41,18 +41,30 @@ def test_recorded_demos_are_checked_against_the_task(tmp_path) -> None:
         read_demos([str(tmp_path / "none")], EnvSpec(23, 4))
 
 
+def test_demos_are_not_env_steps() -> None:
+    from distributed.replay_config import ReplayConfig
+    from distributed.shard import ReplayShard
+    from tests.distributed.helpers import make_batch
+
+    shard = ReplayShard({"t": (3, 2)}, ReplayConfig(min_size=1))
+    shard.insert("t", make_batch(30, source="demo", actor_id="demo-t"))
+    shard.insert("t", make_batch(7, actor_id="sim-0"))
+    assert shard.counts() == {"t": (37, 7)}  # rows held, env transitions inserted
+
+
 @pytest.mark.ray
 @pytest.mark.slow
 def test_a_run_stores_its_demos_once_and_samples_them(ray_local, tmp_path) -> None:
     task = load_config("mav_string_climb_20hz", SMALL).all_tasks()[0]
     rows = record(task, AttitudePD(1.3), episodes=4, out=tmp_path / "demos", seed=1)
-    overrides = [*SMALL, f"demos=[{tmp_path / 'demos'}]", "run.max_env_steps=400"]
+    overrides = [*SMALL, f"demos=[{tmp_path / 'demos'}]", "run.max_env_steps=1000", "run.status_every_s=0.2"]
     summary = Trainer(load_config("mav_string_climb_20hz", overrides), tmp_path / "run").run()
     stats = summary["tasks"]["MAV-StringClimb-v0"]
     assert stats["replay_size"]["demo"] == rows
+    assert summary["env_steps"] >= 1000
     assert stats["sampled"]["demo"] > 0 and stats["sampled"]["sim"] > 0
     resumed = Trainer(
-        load_config("mav_string_climb_20hz", [*overrides, "run.max_env_steps=800"]),
+        load_config("mav_string_climb_20hz", [*overrides, "run.max_env_steps=1600"]),
         tmp_path / "run",
         resume=True,
     )

@@ -90,8 +90,6 @@ def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
             "run.progress_bar=false",
             "actors.num_actors=1",
             "replay.min_size=300",
-            "replay.samples_per_insert=null",  # the learner's own cap is the only limit
-            "learner.updates_per_env_step=0.1",
             "run.eval_every_s=1000",
             "tasks=[{name: ship, env: {id: tether/Ship-PathPlanning-v0},"
             " agent: {actor_hidden: [32], critic_hidden: [32, 32]},"
@@ -105,7 +103,21 @@ def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
         assert t["updates"] > 0 and t["version"] > 1, name  # each task has its own agent and versions
         assert sum(t["replay_size"].values()) > 0, name  # and its own table
     assert set(tasks["ship"]["policy_lag"]) == {"ship-sim-0"}
-    assert 0 < summary["updates"] <= 0.1 * summary["env_steps"] + 1  # all tasks' updates, all env steps
+
+
+def test_learner_keeps_to_its_updates_per_env_step(ray_local, tmp_path):
+    overrides = [
+        "run.max_env_steps=3000",
+        "run.progress_bar=false",
+        "actors.num_actors=1",
+        "replay.min_size=300",
+        "replay.samples_per_insert=null",  # the learner's own cap is the only limit
+        "learner.updates_per_env_step=0.05",
+        "learner.publish_every=5",
+        "run.eval_every_s=1000",
+    ]
+    summary = Trainer(load_config("pendulum", overrides), tmp_path).run()
+    assert 0 < summary["updates"] <= 0.05 * summary["env_steps"] + 1  # uncapped: ~0.3 per env step
 
 
 def test_diverged_learner_stops_with_error_and_keeps_last_good_checkpoint(ray_local, tmp_path):
