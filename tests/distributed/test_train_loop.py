@@ -86,7 +86,7 @@ def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
     cfg = load_config(
         "pendulum",
         [
-            "run.max_env_steps=3000",
+            "run.max_seconds=25",  # not a total step count, which the faster task can reach alone
             "run.progress_bar=false",
             "actors.num_actors=1",
             "replay.min_size=300",
