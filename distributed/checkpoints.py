@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from learner.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from learner.ddpg import DDPGLearner
 
 
 def save_run_checkpoint(directory: Path, learners: dict[str, dict[str, Any]], meta: dict[str, Any]) -> None:
@@ -23,3 +24,18 @@ def load_run_checkpoint(directory: Path) -> tuple[dict[str, Any], dict[str, Any]
     if missing:
         raise CheckpointError(f"{directory}: no learner state for task(s) {missing}")
     return states, meta
+
+
+def init_learners(directory: Path, learners: dict[str, DDPGLearner]) -> None:
+    """Load ``directory``'s learner states into ``learners`` (``--init-from``): by task name, or the
+    checkpoint's only task for any name; ``ValueError`` names a task with no state or one that does
+    not fit."""
+    states, _ = load_run_checkpoint(directory)
+    for name, learner in learners.items():
+        state = states.get(name, next(iter(states.values())) if len(states) == 1 else None)
+        if state is None:
+            raise ValueError(f"--init-from {directory}: no learner for task {name!r} (has {sorted(states)})")
+        try:
+            learner.load_state_dict(state)
+        except (RuntimeError, KeyError, ValueError) as e:
+            raise ValueError(f"--init-from {directory}: its networks do not fit task {name!r}: {e}") from None

@@ -21,7 +21,7 @@ import torch
 
 from actors.evaluate import EvalResult
 from actors.rerun_log.viewer import how_to_open, resolve
-from distributed.checkpoints import load_run_checkpoint, save_run_checkpoint
+from distributed.checkpoints import init_learners, load_run_checkpoint, save_run_checkpoint
 from distributed.cluster import start_ray
 from distributed.config import ExperimentConfig, TaskConfig
 from distributed.demos import read_demos
@@ -83,7 +83,8 @@ class Trainer:
             demos = read_demos(tc.demos, spec)
             self.tasks[tc.task_name] = _Task(tc, tc.task_name, learner, spec, demos=demos)
         if init_from is not None:
-            self._init_weights(Path(init_from))
+            init_learners(Path(init_from), {name: task.learner for name, task in self.tasks.items()})
+            log.info("initialised from %s", init_from)
         self.run_dir.mkdir(parents=True, exist_ok=True)  # only once the config has been checked
         (self.run_dir / "config.json").write_text(cfg.model_dump_json(indent=1))
         self.updates = 0
@@ -92,20 +93,6 @@ class Trainer:
             self._restore()
         self.stop_event = threading.Event()
         self.diverged = False
-
-    def _init_weights(self, directory: Path) -> None:
-        states, _ = load_run_checkpoint(directory)
-        for name, task in self.tasks.items():
-            state = states.get(name, next(iter(states.values())) if len(states) == 1 else None)
-            if state is None:
-                has = sorted(states)
-                raise ValueError(f"--init-from {directory}: no learner for task {name!r} (has {has})")
-            try:
-                task.learner.load_state_dict(state)
-            except (RuntimeError, KeyError, ValueError) as e:
-                msg = f"--init-from {directory}: its networks do not fit task {name!r}: {e}"
-                raise ValueError(msg) from None
-        log.info("initialised from %s", directory)
 
     def _store_demos(self, task: _Task) -> None:
         if not task.demos:
