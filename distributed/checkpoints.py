@@ -29,7 +29,7 @@ def load_run_checkpoint(directory: Path) -> tuple[dict[str, Any], dict[str, Any]
 def init_learners(directory: Path, learners: dict[str, DDPGLearner]) -> None:
     """Load ``directory``'s learner states into ``learners`` (``--init-from``): by task name, or the
     checkpoint's only task for any name; ``ValueError`` names a task with no state or one that does
-    not fit."""
+    not fit. Update counts restart at 0: the update cap and TD3's delay count this run's updates."""
     states, _ = load_run_checkpoint(directory)
     for name, learner in learners.items():
         state = states.get(name, next(iter(states.values())) if len(states) == 1 else None)
@@ -39,3 +39,4 @@ def init_learners(directory: Path, learners: dict[str, DDPGLearner]) -> None:
             learner.load_state_dict(state)
         except (RuntimeError, KeyError, ValueError) as e:
             raise ValueError(f"--init-from {directory}: its networks do not fit task {name!r}: {e}") from None
+        learner.updates = 0

@@ -77,6 +77,7 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     for key, value in ftask.learner.actor.state_dict().items():
         assert torch.equal(value, saved[key]), key
     assert fresh.updates == 0 and fresh.elapsed_before == 0.0 and ftask.best_key == (float("-inf"),)
+    assert ftask.learner.updates == 0  # else learner.updates_per_env_step would hold it until it caught up
     with pytest.raises(ValueError, match="do not fit task 'MAV-FreeFlight-v0'"):
         Trainer(load_config("mav_free_flight", []), tmp_path / "mav", init_from=tmp_path / "checkpoint")
     assert not (tmp_path / "mav").exists()  # refused before the run directory was made
