@@ -2,7 +2,7 @@
 that a run's ``demos:`` stores in its replay (the sim counterpart of ``tether rig record``).
 
     python -m deploy.policies.record_demos --config mav_string_climb_20hz --controller attitude-pd \\
-        --episodes 64 --out runs/demos/climb20
+        --pd-height 2.0 --episodes 64 --out runs/demos/climb20
 
 The transitions are chunked with the config's ``agent.gamma`` and ``agent.n_step``, as a sim actor's are.
 """
@@ -26,10 +26,10 @@ from envs.mav.config import MavConfig
 from hardware_actor.demo import DEMO
 from hardware_actor.spool import TransitionSpool
 
-# name -> controller for the task's MAV config (z_ref 1.3 m: about 1 m above the hanging height)
-CONTROLLERS: dict[str, Callable[[MavConfig], object]] = {
-    "attitude-pd": lambda cfg: AttitudePD(1.3, cfg),
-    "throttle-1750": lambda cfg: ThrottleHold(1750.0, cfg),
+# name -> controller for the task's MAV config and the PD's height reference (m)
+CONTROLLERS: dict[str, Callable[[MavConfig, float], object]] = {
+    "attitude-pd": lambda cfg, z_ref: AttitudePD(z_ref, cfg),
+    "throttle-1750": lambda cfg, _: ThrottleHold(1750.0, cfg),
 }
 
 
@@ -86,15 +86,17 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", required=True, help="YAML file or a name in deploy/configs/")
     p.add_argument("--controller", choices=sorted(CONTROLLERS), default="attitude-pd")
+    p.add_argument("--pd-height", type=float, default=1.3, help="the attitude PD's height reference, m")
     p.add_argument("--episodes", type=int, default=64)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, required=True)
     args = p.parse_args()
     task = load_config(args.config).all_tasks()[0]
+    if not task.env.id.startswith("tether/MAV-"):
+        p.error(f"the controllers fly the MAV; {args.config} trains {task.env.id}")
     mav = MavConfig.model_validate(task.env.kwargs.get("config", {}))
-    rows = record(
-        task, CONTROLLERS[args.controller](mav), episodes=args.episodes, out=args.out, seed=args.seed
-    )
+    controller = CONTROLLERS[args.controller](mav, args.pd_height)
+    rows = record(task, controller, episodes=args.episodes, out=args.out, seed=args.seed)
     print(f"recorded {args.episodes} episodes, {rows} demo transitions in {args.out}")
 
 

@@ -31,14 +31,20 @@ class GoalConfig(FrozenConfig):
 
 
 class StringClimbGoal(GoalConfig):
-    """Goal 1: climb from hanging at rest; the string may carry the MAV."""
+    """Goal 1: climb from hanging at rest; the string may carry the MAV. The reward is the height held
+    (the reference's "the reward rewards height z"), so a crash forfeits every later step's height; a
+    reward on upward velocity instead sums to the net climb, which a climb into the ceiling collects
+    before its crash penalty."""
 
     swing_m: NonNeg = 0.1  # initial horizontal offset, uniform in +-swing_m per axis
+    height_weight: NonNeg = 1.0  # reward per metre above the hanging height, per step
+    climb_weight: float = 0.0
 
 
 class CylinderClimbGoal(StringClimbGoal):
-    """Goal 2: above ``gate_z_m`` (default: where the cylinder meets the string's sphere) climbing counts
-    only inside the vertical cylinder of ``radius_m`` about the anchor, and leaving it is penalised."""
+    """Goal 2: height counts only above ``gate_z_m`` (default: where the cylinder meets the string's
+    sphere), from the gate up and inside the vertical cylinder of ``radius_m`` about the anchor; outside
+    it above the gate is penalised."""
 
     radius_m: PositiveFloat = 0.5
     gate_z_m: float | None = None
@@ -103,6 +109,11 @@ def radial_distance(obs: Array, cfg: MavConfig) -> Array:
     return np.sqrt((d * d).sum(axis=1))
 
 
+def hanging_height(cfg: MavConfig) -> float:
+    """Height of the MAV hanging at rest straight below the anchor on the taut string."""
+    return cfg.room.anchor_m[2] - cfg.string.length_m - cfg.string.attach_height_m
+
+
 def gate_height(cfg: MavConfig, goal: CylinderClimbGoal) -> float:
     """Height above which goal 2's cylinder rule applies (default: cylinder meets the string sphere)."""
     if goal.gate_z_m is not None:
@@ -118,8 +129,10 @@ def _common(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: GoalConfig) -> tu
 
 
 def string_climb(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: StringClimbGoal) -> tuple[Terms, Array]:
-    """Goal 1: reward upward velocity (negative when descending)."""
+    """Goal 1: reward the height above hanging (and, if weighted, upward velocity)."""
     terms, done = _common(obs, prev_ppm, cfg, goal)
+    z = obs[:, POS.start + 2]
+    terms["r_height"] = goal.height_weight * np.maximum(z - hanging_height(cfg), 0.0)
     terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2]
     return terms, done
 
@@ -127,12 +140,15 @@ def string_climb(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: StringClimbG
 def cylinder_climb(
     obs: Array, prev_ppm: Array, cfg: MavConfig, goal: CylinderClimbGoal
 ) -> tuple[Terms, Array]:
-    """Goal 2: climbing rewarded only above the gate inside the cylinder; outside it above the gate is
-    penalised in proportion to the distance."""
+    """Goal 2: height above the gate (and, if weighted, climbing) rewarded only inside the cylinder;
+    outside it above the gate is penalised in proportion to the distance."""
     terms, done = _common(obs, prev_ppm, cfg, goal)
-    above = obs[:, POS.start + 2] >= gate_height(cfg, goal)
+    over_gate = obs[:, POS.start + 2] - gate_height(cfg, goal)
+    above = over_gate >= 0.0
     outside = np.maximum(radial_distance(obs, cfg) - goal.radius_m, 0.0)
-    terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2] * (above & (outside == 0.0))
+    counts = above & (outside == 0.0)
+    terms["r_height"] = goal.height_weight * over_gate * counts
+    terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2] * counts
     terms["r_outside"] = -goal.outside_weight * outside * above
     return terms, done
 

@@ -4,9 +4,13 @@ resume."""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import pytest
 
 from deploy.config_loader import load_config
+from deploy.policies import record_demos
 from deploy.policies.mav_baselines import AttitudePD
 from deploy.policies.record_demos import record
 from distributed.demos import read_demos
@@ -71,3 +75,12 @@ def test_a_run_stores_its_demos_once_and_samples_them(ray_local, tmp_path) -> No
     again = resumed.run()["tasks"]["MAV-StringClimb-v0"]
     assert again["replay_size"]["demo"] == rows  # the replay came back with them; not stored twice
     assert again["replay_size"]["sim"] > stats["replay_size"]["sim"]
+
+
+def test_record_demos_refuses_a_ship_config(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    monkeypatch.setattr(sys, "argv", ["record_demos", "--config", "ship_docking", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit):
+        record_demos.main()
+    assert "Ship-Docking-v0" in capsys.readouterr().err and not any(tmp_path.iterdir())

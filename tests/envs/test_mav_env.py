@@ -160,7 +160,13 @@ def test_goal_rules_from_geometry_only() -> None:
     ax, ay, az = cfg.room.anchor_m
     h, length = cfg.string.attach_height_m, cfg.string.length_m
     terms, done = goals.string_climb(_obs((ax, ay, 1.0), v_z=0.5), prev, cfg, goals.StringClimbGoal())
-    assert terms["r_climb"][0] == 0.5 and not done[0] and terms["r_wear"][0] == 0.0
+    assert terms["r_height"][0] == pytest.approx(1.0 - (az - length - h)) and terms["r_climb"][0] == 0.0
+    assert not done[0] and terms["r_wear"][0] == 0.0
+    ceiling = _obs((ax, ay, cfg.room.box_max_m[2] - cfg.room.ceiling_margin_m + 0.01), v_z=1.0)
+    terms, done = goals.string_climb(ceiling, prev, cfg, goals.StringClimbGoal())
+    held = goals.string_climb(_obs((ax, ay, 2.0)), prev, cfg, goals.StringClimbGoal())[0]
+    # a crash into the ceiling is worth less than holding a lower height for the next step or two
+    assert done[0] and sum(t[0] for t in terms.values()) < 2 * sum(t[0] for t in held.values())
     _, done = goals.string_climb(_obs((ax, ay, 0.01)), prev, cfg, goals.StringClimbGoal())
     assert done[0]  # floor
     ff = goals.FreeFlightGoal()
@@ -174,9 +180,9 @@ def test_goal_rules_from_geometry_only() -> None:
     inside = goals.cylinder_climb(_obs((ax + 0.1, ay, gate + 0.1), v_z=1.0), prev, cfg, cyl)[0]
     outside = goals.cylinder_climb(_obs((ax + 0.8, ay, gate + 0.1), v_z=1.0), prev, cfg, cyl)[0]
     below = goals.cylinder_climb(_obs((ax + 0.8, ay, gate - 0.1), v_z=1.0), prev, cfg, cyl)[0]
-    assert inside["r_climb"][0] == 1.0 and inside["r_outside"][0] == 0.0
-    assert outside["r_climb"][0] == 0.0 and outside["r_outside"][0] < 0.0
-    assert below["r_climb"][0] == 0.0 and below["r_outside"][0] == 0.0
+    assert inside["r_height"][0] == pytest.approx(0.1) and inside["r_outside"][0] == 0.0
+    assert outside["r_height"][0] == 0.0 and outside["r_outside"][0] < 0.0
+    assert below["r_height"][0] == 0.0 and below["r_outside"][0] == 0.0
     wp = goals.WaypointGoal()
     at = goals.waypoint(_obs(wp.waypoint_m), prev, cfg, wp)[0]
     away = goals.waypoint(_obs((wp.waypoint_m[0] + 0.3, wp.waypoint_m[1], wp.waypoint_m[2])), prev, cfg, wp)[
