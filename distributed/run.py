@@ -60,6 +60,7 @@ class _Task:
     best_key: tuple[float, ...] = (-math.inf,)
     restarts: int = 0
     demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)
+    cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin
 
 
 class Trainer:
@@ -144,7 +145,9 @@ class Trainer:
             seed=self.cfg.run.seed,
             prefetch=self.cfg.learner.prefetch_batches,
         )
+        self.replay.refresh()  # the rows a resumed run restored
         for task in self.tasks.values():
+            task.cap_base = (task.learner.updates, self.replay.inserted.get(task.name, 0))
             self._store_demos(task)
             self._publish(task)
             for i in range(task.cfg.actors.num_actors):
@@ -192,9 +195,11 @@ class Trainer:
     # --- learner loop -------------------------------------------------------------------------------
 
     def _under_update_cap(self, task: _Task) -> bool:
-        """``learner.updates_per_env_step``: the task's updates stay within that many per env step of it."""
+        """``learner.updates_per_env_step``: the task's updates stay within that many per env step of it,
+        both counted from this process's start (a resumed run is not held back by its past ratio)."""
         cap = self.cfg.learner.updates_per_env_step
-        return cap is None or task.learner.updates < cap * self.replay.inserted.get(task.name, 0)
+        updates, env_steps = task.learner.updates, self.replay.inserted.get(task.name, 0)
+        return cap is None or updates - task.cap_base[0] < cap * (env_steps - task.cap_base[1])
 
     def _learn(self, task: _Task, env_steps: int) -> bool:
         """One update for ``task`` if replay allows it; returns whether an update happened."""

@@ -121,6 +121,21 @@ def test_learner_keeps_to_its_updates_per_env_step(ray_local, tmp_path):
     assert 0 < summary["updates"] <= 0.05 * summary["env_steps"] + 1  # uncapped: ~0.3 per env step
 
 
+def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path):
+    base = [
+        "run.progress_bar=false",
+        "actors.num_actors=1",
+        "replay.min_size=300",
+        "replay.samples_per_insert=null",
+    ]
+    first = Trainer(load_config("pendulum", [*base, "run.max_env_steps=2000"]), tmp_path).run()
+    assert first["updates"] > 0.02 * 4000  # uncapped: above the cap that the resume sets
+    capped = [*base, "run.max_env_steps=4000", "learner.updates_per_env_step=0.02"]
+    second = Trainer(load_config("pendulum", capped), tmp_path, resume=True).run()
+    new_updates, new_steps = second["updates"] - first["updates"], second["env_steps"] - first["env_steps"]
+    assert 0 < new_updates <= 0.02 * new_steps + 1
+
+
 def test_diverged_learner_stops_with_error_and_keeps_last_good_checkpoint(ray_local, tmp_path):
     import torch
 
