@@ -1,6 +1,7 @@
 # MAV goal 1, string climb at 20 Hz (the shipped MAV-StringClimb-v0 policy): mav_string_climb_20hz.yaml with
 # the attitude-PD demonstrations (python -m deploy.policies.record_demos --config mav_string_climb_20hz
-# --controller attitude-pd --episodes 64 --seed 0 --out runs/demos/climb20_pd) mixed in at a quarter of each batch.
+# --controller attitude-pd --pd-height 2.0 --episodes 64 --seed 0 --out runs/demos/climb20_pd2) mixed in at
+# a quarter of each batch.
 # MAV goal 1, string climb at 20 Hz (issue 7), under the default domain randomisation. At the rig's 5 Hz
 # the unstable pitch mode cannot be held (RESULTS.md: neither a hand-tuned PD nor an LQR can, and TD3 at
 # 5 Hz stays below the best fixed throttle); a 20 Hz loop can. Episodes are 30 s (600 steps) as at 5 Hz.
@@ -24,7 +25,7 @@ agent:
   gamma: 0.995
   batch_size: 256
   n_step: 3
-demos: [runs/demos/climb20_pd]      # record it first (above)
+demos: [runs/demos/climb20_pd2]      # record it first (above)
 actors:
   num_actors: 2
   envs_per_actor: 32
