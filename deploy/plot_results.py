@@ -17,7 +17,8 @@ METRICS = {
 
 
 def eval_curve(run_dir: Path, metric: str = "return") -> tuple[list[float], list[int], list[float]]:
-    """(wall seconds, env steps, value) at every change of the first task's ``eval_<metric>``.
+    """(wall seconds, env steps, value) of the first task's ``eval_<metric>`` at every new evaluation (a
+    change in any eval figure: a plateau of one of them still gets its points).
 
     A resumed run appends to the same file with its clock restarted; its times are offset to follow on.
     """
@@ -28,12 +29,13 @@ def eval_curve(run_dir: Path, metric: str = "return") -> tuple[list[float], list
         if row["t"] < prev_t:
             offset += prev_t
         prev_t = row["t"]
-        value = next(iter(row["tasks"].values())).get(f"eval_{metric}")
-        if value is not None and value != last:
+        task = next(iter(row["tasks"].values()))
+        value, evaluation = task.get(f"eval_{metric}"), tuple(task.get(f"eval_{m}") for m in METRICS)
+        if value is not None and evaluation != last:
             t.append(offset + row["t"])
             steps.append(row["env_steps"])
             returns.append(value)
-            last = value
+            last = evaluation
     return t, steps, returns
 
 
