@@ -90,6 +90,7 @@ class Trainer:
         (self.run_dir / "config.json").write_text(cfg.model_dump_json(indent=1))
         self.updates = 0
         self.elapsed_before = 0.0
+        self.env_steps_before = 0  # from the checkpoint: the replay keeps only its capacity's rows
         if resume:
             self._restore()
         self.stop_event = threading.Event()
@@ -115,6 +116,7 @@ class Trainer:
                 task.best_key = tuple(saved.get("best_key") or (task.best_return,))
         self.updates = int(meta.get("updates", 0))
         self.elapsed_before = float(meta.get("elapsed_s", 0.0))
+        self.env_steps_before = int(meta.get("env_steps", 0))
         log.info(
             "resumed %s at versions %s", self.run_dir, {n: t.learner.version for n, t in self.tasks.items()}
         )
@@ -146,6 +148,7 @@ class Trainer:
             prefetch=self.cfg.learner.prefetch_batches,
         )
         self.replay.refresh()  # the rows a resumed run restored
+        self.steps_offset = max(self.env_steps_before - int(sum(self.replay.inserted.values())), 0)
         for task in self.tasks.values():
             task.cap_base = (task.learner.updates, self.replay.inserted.get(task.name, 0))
             self._store_demos(task)
@@ -194,9 +197,12 @@ class Trainer:
 
     # --- learner loop -------------------------------------------------------------------------------
 
+    def _env_steps(self) -> int:
+        """The run's env steps: the replay's count plus what a resumed run's wrapped replay had dropped."""
+        return self.steps_offset + int(sum(self.replay.inserted.values()))
+
     def _under_update_cap(self, task: _Task) -> bool:
-        """``learner.updates_per_env_step``: the task's updates stay within that many per env step of it,
-        both counted from this process's start (a resumed run is not held back by its past ratio)."""
+        """``learner.updates_per_env_step`` per task, both counted from this process's start."""
         cap = self.cfg.learner.updates_per_env_step
         updates, env_steps = task.learner.updates, self.replay.inserted.get(task.name, 0)
         return cap is None or updates - task.cap_base[0] < cap * (env_steps - task.cap_base[1])
@@ -252,7 +258,7 @@ class Trainer:
         meta = {
             "config": self.cfg.model_dump(mode="json"),
             "updates": self.updates,
-            "env_steps": int(sum(self.replay.inserted.values())),
+            "env_steps": self._env_steps(),
             "elapsed_s": self.elapsed_before + now - self.t0,
             "tasks": {
                 n: {
@@ -325,7 +331,7 @@ class Trainer:
                         self.replay.refresh()
                     except REMOTE_ERRORS as e:
                         log.warning("replay did not answer a size query (%s)", type(e).__name__)
-                    env_steps = int(sum(self.replay.inserted.values()))
+                    env_steps = self._env_steps()
                     last_refresh = now
                 if rc.max_env_steps is not None and env_steps >= rc.max_env_steps:
                     log.info("reached max_env_steps=%d", rc.max_env_steps)
