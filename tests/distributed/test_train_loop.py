@@ -130,11 +130,11 @@ def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path
         "replay.samples_per_insert=null",
     ]
     first = Trainer(load_config("pendulum", [*base, "run.max_env_steps=2000"]), tmp_path).run()
-    assert first["updates"] > 0.02 * 4000  # uncapped: above the cap that the resume sets
-    capped = [*base, "run.max_env_steps=4000", "learner.updates_per_env_step=0.02"]
+    assert first["updates"] > 0.002 * 4000  # already above the cap that the resume sets
+    capped = [*base, "run.max_env_steps=4000", "learner.updates_per_env_step=0.002"]
     second = Trainer(load_config("pendulum", capped), tmp_path, resume=True).run()
     new_updates, new_steps = second["updates"] - first["updates"], second["env_steps"] - first["env_steps"]
-    assert 0 < new_updates <= 0.02 * new_steps + 1
+    assert 0 < new_updates <= 0.002 * new_steps + 1
 
 
 def test_a_resumed_run_counts_the_env_steps_its_wrapped_replay_dropped(ray_local, tmp_path):
