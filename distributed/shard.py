@@ -133,8 +133,8 @@ class ReplayShard:
         return self._table(task).update_priorities(keys, td_abs)
 
     def counts(self) -> dict[str, tuple[int, int]]:
-        """``(rows held, env transitions ever inserted)`` per task (demos are not env steps): one cheap
-        call for the learner's bookkeeping."""
+        """``(rows held, env transitions inserted)`` per task (demos are not env steps; a restored shard
+        counts the rows it restored): one cheap call for the learner's bookkeeping."""
         return {
             task: (t.size, sum(n for s, n in t.stats.inserted.items() if s != "demo"))
             for task, t in self.tables.items()
