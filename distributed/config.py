@@ -51,6 +51,11 @@ class TaskConfig(_Strict):
         description="folders of source=demo transitions (tether rig record, deploy.policies.record_demos)"
         " stored in this task's replay when the run starts",
     )
+    eval_scenarios: str | None = Field(
+        None,
+        description="ship tasks: a scenario file (tether eval --scenarios) that the run's evaluation flies,"
+        " one episode per scenario, instead of run.eval_episodes random episodes",
+    )
 
     @property
     def task_name(self) -> str:
@@ -106,6 +111,7 @@ class ExperimentConfig(_Strict):
     agent: AgentConfig = AgentConfig()
     actors: ActorConfig = ActorConfig()
     demos: list[str] = Field(default_factory=list, description="the first task's demos (see TaskConfig)")
+    eval_scenarios: str | None = Field(None, description="the first task's (see TaskConfig)")
     tasks: list[TaskConfig] = Field(default_factory=list)
     replay: ReplayConfig = ReplayConfig()
     learner: LearnerLoopConfig = LearnerLoopConfig()
@@ -123,4 +129,11 @@ class ExperimentConfig(_Strict):
 
     def all_tasks(self) -> list[TaskConfig]:
         """Every task of the run, the top-level one first."""
-        return [TaskConfig(env=self.env, agent=self.agent, actors=self.actors, demos=self.demos), *self.tasks]
+        first = TaskConfig(
+            env=self.env,
+            agent=self.agent,
+            actors=self.actors,
+            demos=self.demos,
+            eval_scenarios=self.eval_scenarios,
+        )
+        return [first, *self.tasks]

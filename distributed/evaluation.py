@@ -6,16 +6,50 @@ import math
 
 import ray
 import torch
+import yaml
 
 from actors.evaluate import EvalResult, evaluate
 from actors.policy import LocalPolicy
+from actors.scenario_eval import as_eval_result, run_scenarios
 from distributed.config import TaskConfig
 from envs.factory import make_vector_env
+from envs.ship.scenarios import Scenario, load_scenarios
+from envs.ship.tasks import ShipTask
 from learner.batch import PolicyWeights
 
 
-def evaluate_weights(task: TaskConfig, weights: PolicyWeights, episodes: int, seed: int) -> EvalResult:
-    """Noise-free episodes of ``weights`` on ``task``'s env."""
+def load_eval_scenarios(task: TaskConfig) -> list[Scenario] | None:
+    """``task.eval_scenarios`` read and checked against the task's env (``None`` when it is unset)."""
+    path = task.eval_scenarios
+    if path is None:
+        return None
+    try:
+        scenarios = load_scenarios(path)
+    except (OSError, ValueError, yaml.YAMLError) as e:
+        raise ValueError(f"eval_scenarios: cannot read {path}: {e}") from e
+    if not scenarios:
+        raise ValueError(f"eval_scenarios: {path} holds no scenarios")
+    env = make_vector_env(task.env.id, len(scenarios), **task.env.kwargs)
+    try:
+        if not isinstance(getattr(env, "task", None), ShipTask):
+            raise ValueError(f"eval_scenarios: {task.env.id} is not a ship env (scenarios are ship starts)")
+        try:  # a scenario the task cannot fly (e.g. docks for a task without sensors) fails here
+            env.reset(seed=0, options={"scenario": scenarios})
+        except ValueError as e:
+            raise ValueError(f"eval_scenarios: {path} does not fit {task.env.id}: {e}") from e
+    finally:
+        env.close()
+    return scenarios
+
+
+def evaluate_weights(
+    task: TaskConfig,
+    weights: PolicyWeights,
+    episodes: int,
+    seed: int,
+    scenarios: list[Scenario] | None = None,
+) -> EvalResult:
+    """Noise-free episodes of ``weights`` on ``task``'s env: ``episodes`` seeded ones, or one per scenario."""
     torch.set_num_threads(1)
     env = make_vector_env(task.env.id, 1, **task.env.kwargs)
     policy = LocalPolicy(
@@ -23,6 +57,9 @@ def evaluate_weights(task: TaskConfig, weights: PolicyWeights, episodes: int, se
     )
     env.close()
     policy.load(weights)
+    if scenarios is not None:
+        results, _ = run_scenarios(task.env.id, task.env.kwargs, policy, scenarios)
+        return as_eval_result(results)
     return evaluate(task.env.id, policy, episodes=episodes, seed=seed, env_kwargs=task.env.kwargs)
 
 

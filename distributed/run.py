@@ -26,7 +26,7 @@ from distributed.cluster import start_ray
 from distributed.config import ExperimentConfig, TaskConfig
 from distributed.demos import read_demos
 from distributed.env_spec import EnvSpec, env_spec
-from distributed.evaluation import evaluate_remote, selection_key
+from distributed.evaluation import evaluate_remote, load_eval_scenarios, selection_key
 from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.rig_actor import RigHandle
@@ -35,6 +35,7 @@ from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
 from distributed.weights import WeightStore, publish
+from envs.ship.scenarios import Scenario
 from learner.batch import TransitionBatch
 from learner.ddpg import DDPGLearner
 
@@ -60,6 +61,7 @@ class _Task:
     best_key: tuple[float, ...] = (-math.inf,)
     restarts: int = 0
     demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)
+    scenarios: list[Scenario] | None = None  # what evaluation flies instead of seeded episodes
     cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin
 
 
@@ -81,8 +83,10 @@ class Trainer:
             if cfg.run.best_by == "success" and not spec.reports_success:
                 raise ValueError(f"run.best_by: success, but {tc.env.id} reports no info['success']")
             learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
-            demos = read_demos(tc.demos, spec)
-            self.tasks[tc.task_name] = _Task(tc, tc.task_name, learner, spec, demos=demos)
+            demos, scenarios = read_demos(tc.demos, spec), load_eval_scenarios(tc)
+            self.tasks[tc.task_name] = _Task(
+                tc, tc.task_name, learner, spec, demos=demos, scenarios=scenarios
+            )
         if init_from is not None:
             init_learners(Path(init_from), {name: task.learner for name, task in self.tasks.items()})
             log.info("initialised from %s", init_from)
@@ -111,7 +115,8 @@ class Trainer:
                 raise ValueError(f"--resume: checkpoint has no learner for task {name!r}")
             task.learner.load_state_dict(states[name])
             saved = meta["tasks"][name]
-            if saved.get("best_by", "return") == self.cfg.run.best_by:  # else best/ restarts its search
+            basis = (saved.get("best_by", "return"), saved.get("eval_scenarios"))
+            if basis == (self.cfg.run.best_by, task.cfg.eval_scenarios):  # else best/ restarts its search
                 task.best_return = saved.get("best_return") or -math.inf
                 task.best_key = tuple(saved.get("best_key") or (task.best_return,))
         self.updates = int(meta.get("updates", 0))
@@ -141,12 +146,8 @@ class Trainer:
             for k in range(rc.shards)
         ]
         self.store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1).remote()
-        self.replay = ReplayClient(
-            self.shards,
-            self.cfg.run.call_timeout_s,
-            seed=self.cfg.run.seed,
-            prefetch=self.cfg.learner.prefetch_batches,
-        )
+        run, prefetch = self.cfg.run, self.cfg.learner.prefetch_batches
+        self.replay = ReplayClient(self.shards, run.call_timeout_s, seed=run.seed, prefetch=prefetch)
         self.replay.refresh()  # the rows a resumed run restored
         self.steps_offset = max(self.env_steps_before - int(sum(self.replay.inserted.values())), 0)
         for task in self.tasks.values():
@@ -249,7 +250,7 @@ class Trainer:
             self.last_eval[task.name] = now
             weights = ray.put(task.learner.policy_weights())
             task.eval_ref = evaluate_remote.remote(
-                task.cfg, weights, self.cfg.run.eval_episodes, self.cfg.run.seed + 12345
+                task.cfg, weights, self.cfg.run.eval_episodes, self.cfg.run.seed + 12345, task.scenarios
             )
 
     def _checkpoint(self, directory: Path, now: float) -> None:
@@ -270,6 +271,7 @@ class Trainer:
                     "best_return": t.best_return if math.isfinite(t.best_return) else None,
                     "best_key": list(t.best_key) if math.isfinite(t.best_key[0]) else None,
                     "best_by": self.cfg.run.best_by,
+                    "eval_scenarios": t.cfg.eval_scenarios,
                     "eval_return": t.eval_return,
                     "eval_success": t.eval_success,
                     "eval_survival": t.eval_survival,

@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 import envs  # noqa: F401  (registers tether/*)
+from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
-from deploy.ship_eval import run_scenarios
 from envs.ship.scenarios import load_scenarios, suite
 
 DEFAULT_CONFIG = "deploy/configs/ship_path_planning.yaml"

@@ -1,6 +1,6 @@
 """Reference policies for the ship results: a held rudder and steering straight at the target.
 
-Scored with the same scenario runner as ``tether eval --scenarios`` (``deploy.ship_eval.run_scenarios``)
+Scored with the same scenario runner as ``tether eval --scenarios`` (``actors.scenario_eval.run_scenarios``)
 under a shipped policy's env kwargs. Run ``python -m deploy.policies.ship_baselines CONFIG SCENARIOS``,
 e.g. ``deploy/configs/ship_docking.yaml deploy/policies/scenarios/ship_piers200.json``.
 """
@@ -13,8 +13,8 @@ import json
 import numpy as np
 from numpy.typing import NDArray
 
+from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
-from deploy.ship_eval import run_scenarios
 from envs.factory import make_vector_env
 from envs.ship.scenarios import load_scenarios
 

@@ -59,6 +59,7 @@ def test_seed_suite_json_and_plots(tmp_path):
         "time_to_target_s",
         "contact",
         "survived",
+        "episode_return",
     }
     for r in results:
         assert set(r) == keys
@@ -92,7 +93,7 @@ def test_a_scenario_longer_than_the_env_time_limit_is_flown_to_its_end():
     import torch
 
     from actors.policy import LocalPolicy
-    from deploy.ship_eval import run_scenarios
+    from actors.scenario_eval import run_scenarios
     from envs.ship.scenarios import parse_scenarios
 
     policy = LocalPolicy(8, 1, (4,))
@@ -116,8 +117,8 @@ def test_a_scenario_longer_than_the_env_time_limit_is_flown_to_its_end():
 
 
 def test_obstacle_scenarios_pass_only_without_contact():
+    from actors.scenario_eval import run_scenarios
     from deploy.policies.ship_baselines import HoldRudder
-    from deploy.ship_eval import run_scenarios
     from envs.ship.scenarios import Point, Scenario, Start
 
     start = Start(x=0.0, y=0.0, psi=0.0, u=7.0)  # heading north at 7 m/s: 2.1 km in 300 s

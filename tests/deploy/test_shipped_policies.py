@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from actors.scenario_eval import run_scenarios
 from deploy.evaluate_checkpoint import load_policy
-from deploy.ship_eval import run_scenarios
 from envs.ship.scenarios import layout_scenarios, load_scenarios, suite
 
 POLICIES = Path(__file__).resolve().parents[2] / "deploy" / "policies"
