@@ -3,11 +3,14 @@
 Each inserted batch is one record: ``b"TRB1" | u32 length | u32 crc32 | msgpack payload``. Records are
 written unbuffered (so a process crash loses nothing already inserted) and fsynced at most every
 ``interval_s`` (so a machine crash loses at most that interval). A torn or corrupt record at the tail of
-a segment (a crash mid-write) is detected by length/CRC, reported, and skipped.
+a segment (a crash mid-write) is detected by length/CRC, reported, and skipped. ``pruned.json`` keeps
+the rows of the segments deleted because the rings had overwritten them, so a restored shard still
+knows how many rows it was ever given.
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import struct
@@ -62,7 +65,7 @@ class _Segment:
 
 
 class SegmentLog:
-    """The on-disk log of one replay shard: ``DIR/segment-000001.trb``, ..."""
+    """The on-disk log of one replay shard: ``DIR/segment-000001.trb``, ..., and ``DIR/pruned.json``."""
 
     def __init__(self, directory: Path, *, segment_rows: int, interval_s: float) -> None:
         self.dir = Path(directory)
@@ -73,6 +76,18 @@ class SegmentLog:
         self._file = None
         self._rows_in_current = 0
         self._last_sync = time.monotonic()
+        self.pruned = self._read_pruned()
+
+    def _read_pruned(self) -> dict[tuple[str, str], int]:
+        """Rows of the deleted segments per ``(task, source)``; an unreadable file counts as none."""
+        path = self.dir / "pruned.json"
+        if not path.exists():
+            return {}
+        try:
+            return {(task, source): int(n) for task, source, n in json.loads(path.read_text())}
+        except (OSError, ValueError, TypeError) as e:
+            log.warning("replay log %s unreadable (%s): rows of pruned segments are not counted", path, e)
+            return {}
 
     def replay(self) -> Iterator[tuple[str, TransitionBatch, str | None]]:
         """Yield ``(task, batch, key)`` of every intact record on disk, oldest first (call once, before
@@ -135,6 +150,11 @@ class SegmentLog:
                 return
             oldest.path.unlink(missing_ok=True)
             self.segments.pop(0)
+            for k, n in oldest.rows.items():
+                self.pruned[k] = self.pruned.get(k, 0) + n
+            tmp = self.dir / "pruned.json.tmp"
+            tmp.write_text(json.dumps([[task, source, n] for (task, source), n in self.pruned.items()]))
+            os.replace(tmp, self.dir / "pruned.json")  # after the unlink: a crash undercounts, never twice
 
     def _rotate(self) -> None:
         if self._file is not None:

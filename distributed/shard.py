@@ -80,6 +80,9 @@ class ReplayShard:
                     self.restored_rows += self.tables[task].insert(batch)
                     if key is not None:
                         self.keys.add(key)
+            for (task, source), rows in self.log.pruned.items():  # rows ever inserted, not only those held
+                if task in self.tables:
+                    self.tables[task].stats.inserted[source] += rows
             for table in self.tables.values():
                 table.settle_limiter()
             if self.restored_rows:
@@ -134,7 +137,8 @@ class ReplayShard:
 
     def counts(self) -> dict[str, tuple[int, int]]:
         """``(rows held, env transitions inserted)`` per task (demos are not env steps; a restored shard
-        counts the rows it restored): one cheap call for the learner's bookkeeping."""
+        counts every row its log was ever given, held or pruned): one cheap call for the learner's
+        bookkeeping."""
         return {
             task: (t.size, sum(n for s, n in t.stats.inserted.items() if s != "demo"))
             for task, t in self.tables.items()

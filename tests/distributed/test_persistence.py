@@ -67,6 +67,23 @@ def test_segments_rotate_and_old_ones_are_pruned(tmp_path):
     assert _rewards(b, "mav") == list(range(80, 100))
 
 
+def test_a_restored_shard_counts_every_row_it_was_given_not_only_those_it_kept(tmp_path):
+    a = _shard(tmp_path, capacity=20, segment_rows=10)
+    for k in range(10):
+        a.insert("mav", make_batch(10, start=10 * k))
+    a.insert("ship", make_batch(5))
+    assert a.counts()["mav"] == (20, 100)
+    b = _shard(tmp_path, capacity=20, segment_rows=10)
+    assert b.counts() == {"mav": (20, 100), "ship": (5, 5)}  # without pruned.json: mav (20, ~30)
+    for k in range(5):  # pruning after a restore adds to the file; a third life still counts all
+        b.insert("mav", make_batch(10, start=100 + 10 * k))
+    assert _shard(tmp_path, capacity=20, segment_rows=10).counts()["mav"] == (20, 150)
+    (tmp_path / "pruned.json").write_text("{not json")
+    c = _shard(tmp_path, capacity=20, segment_rows=10)  # a damaged count file costs the count, not data
+    assert c.counts()["mav"][0] == 20 and _rewards(c, "mav") == list(range(130, 150))
+    assert c.counts()["mav"][1] < 150
+
+
 def test_restored_data_samples_like_the_original(tmp_path):
     a = _shard(tmp_path)
     a.insert("mav", make_batch(50))

@@ -16,9 +16,9 @@ pytestmark = pytest.mark.ray
 SPECS = {"mav": (3, 2)}
 
 
-def test_killed_shard_restarts_with_its_data(ray_local, tmp_path):
+def test_killed_shard_restarts_with_its_data_and_its_count(ray_local, tmp_path):
     ray = ray_local
-    cfg = ReplayConfig(min_size=1, persist_interval_s=0.1)
+    cfg = ReplayConfig(min_size=1, persist_interval_s=0.1, capacity=40, segment_rows=20)  # it wraps
     shard = RemoteShard.options(num_cpus=0, max_restarts=-1).remote(SPECS, cfg, persist_dir=str(tmp_path))
     for k in range(5):
         ray.get(shard.insert.remote("mav", make_batch(20, start=20 * k)), timeout=30)
@@ -32,9 +32,10 @@ def test_killed_shard_restarts_with_its_data(ray_local, tmp_path):
         if new_pid != pid:
             break
     assert new_pid != pid
-    assert ray.get(shard.counts.remote(), timeout=30) == {"mav": (100, 100)}
+    # the newest 40 rows held, and all 100 counted (a run's env steps must not drop when a shard restarts)
+    assert ray.get(shard.counts.remote(), timeout=30) == {"mav": (40, 100)}
     batch = ray.get(shard.sample.remote("mav", 64), timeout=30)
-    assert batch is not None and set(batch.reward.astype(int)) <= set(range(100))
+    assert batch is not None and set(batch.reward.astype(int)) <= set(range(60, 100))
 
 
 def test_two_shards_are_sampled_together_and_priorities_routed(ray_local):

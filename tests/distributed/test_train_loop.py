@@ -137,12 +137,15 @@ def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path
     assert 0 < new_updates <= 0.002 * new_steps + 1
 
 
-def test_a_resumed_run_counts_the_env_steps_its_wrapped_replay_dropped(ray_local, tmp_path):
+@pytest.mark.parametrize("older_log", [False, True], ids=["pruned-counts", "log-without-pruned-json"])
+def test_a_resumed_run_counts_the_env_steps_its_wrapped_replay_dropped(ray_local, tmp_path, older_log):
     small = ["run.progress_bar=false", "actors.num_actors=1", "replay.min_size=300", "run.eval_every_s=1000",
              "run.status_every_s=0.2", "replay.capacity=600", "replay.segment_rows=100"]  # fmt: skip
     first = Trainer(load_config("pendulum", [*small, "run.max_env_steps=2000"]), tmp_path).run()
     assert first["env_steps"] >= 2000
     rows_before = len((tmp_path / "metrics.jsonl").read_text().splitlines())
+    if older_log:  # a log written before shards kept pruned.json: the checkpoint's count fills the gap
+        (tmp_path / "replay" / "shard-0" / "pruned.json").unlink()
     second = Trainer(load_config("pendulum", [*small, "run.max_env_steps=2600"]), tmp_path, resume=True).run()
     resumed = (tmp_path / "metrics.jsonl").read_text().splitlines()[rows_before:]
     steps = [json.loads(line)["env_steps"] for line in resumed]
