@@ -13,7 +13,7 @@ import pytest
 
 from actors.scenario_eval import run_scenarios
 from deploy.evaluate_checkpoint import load_policy
-from envs.ship.scenarios import layout_scenarios, load_scenarios, suite
+from envs.ship.scenarios import layout_scenarios, load_scenarios, random_scenarios, suite
 
 POLICIES = Path(__file__).resolve().parents[2] / "deploy" / "policies"
 SCENARIOS = POLICIES / "scenarios"
@@ -47,6 +47,19 @@ def test_layout_suites_are_the_generated_ones() -> None:
     assert load_scenarios(SCENARIOS / "ship_piers200.json") == layout_scenarios(
         200, seed=7, layouts=("piers",)
     )
+
+
+def test_validation_suites_are_the_generated_ones_and_share_nothing_with_the_test_suites() -> None:
+    validation = {
+        "ship_layouts_val100.json": layout_scenarios(100, seed=123),
+        "ship_piers_val100.json": layout_scenarios(100, seed=123, layouts=("piers",)),
+        "ship_random_val300.json": random_scenarios(300, seed=123),
+    }
+    tests = [s for f in ("ship_layouts200.json", "ship_piers200.json", "ship_random200.json")
+             for s in load_scenarios(SCENARIOS / f)]  # fmt: skip
+    for name, generated in validation.items():
+        assert load_scenarios(SCENARIOS / name) == generated, name
+        assert not {s.model_dump_json() for s in generated} & {s.model_dump_json() for s in tests}, name
 
 
 @pytest.mark.parametrize("name", sorted(SHIP_POLICIES))
