@@ -1,12 +1,13 @@
-# Ship obstacle avoidance (issue 7): only the 4 range sensors and the ship's own motion are observed; no
+# Ship obstacle avoidance (issue 7): only the range sensors and the ship's own motion are observed; no
 # goal. Generated channel, pier and random-segment layouts. 5 s control period, 120-step episodes (600 s):
 # an episode is passed when the ship lives all of it without contact. The sensor penalty is narrowed
 # (sigma 60 m, thesis 100 m) and contact made dearer (50) so that a narrow channel's walls never make an
 # early crash worth more than 600 s of sensor penalties (with sigma 100 m and penalty 10 it would be).
 # Sensor range 1500 m (default 500 m): with its 10 deg rudder the ship advances ~990 m before it has
 # turned 90 deg, so a wall first seen 500 m ahead cannot be avoided (the thesis also widened its range).
-# Six range sensors: the thesis' four (bow, stern, port, starboard) plus two from the bow at +-45 deg, so
-# that a pier approached at an angle is seen before the bow ray meets it.
+# Twelve range sensors, one every 30 deg (bow rays from the bow, stern rays from the stern, the beam rays
+# from midships). With six (the thesis' four plus a bow pair at +-45 deg) the misses were pier fields met
+# at an angle and random segments that the rays saw late, between the rays.
 env:
   id: tether/Ship-ObstacleAvoidance-v0
   kwargs:
@@ -16,14 +17,21 @@ env:
     obstacles:
       range_m: 1500.0
       sensors:
-        - {name: front, x_m: 87.5, y_m: 0.0, angle_deg: 0.0}
-        - {name: back, x_m: -87.5, y_m: 0.0, angle_deg: 180.0}
-        - {name: left, x_m: 0.0, y_m: -12.7, angle_deg: -90.0}
-        - {name: right, x_m: 0.0, y_m: 12.7, angle_deg: 90.0}
-        - {name: front_left, x_m: 87.5, y_m: 0.0, angle_deg: -45.0}
-        - {name: front_right, x_m: 87.5, y_m: 0.0, angle_deg: 45.0}
+        - {name: front, x_m: 87.5, y_m: 0, angle_deg: 0.0}
+        - {name: front_r30, x_m: 87.5, y_m: 0, angle_deg: 30.0}
+        - {name: front_l30, x_m: 87.5, y_m: 0, angle_deg: -30.0}
+        - {name: front_r60, x_m: 87.5, y_m: 0, angle_deg: 60.0}
+        - {name: front_l60, x_m: 87.5, y_m: 0, angle_deg: -60.0}
+        - {name: right, x_m: 0, y_m: 12.7, angle_deg: 90.0}
+        - {name: left, x_m: 0, y_m: -12.7, angle_deg: -90.0}
+        - {name: back_r120, x_m: -87.5, y_m: 0, angle_deg: 120.0}
+        - {name: back_l120, x_m: -87.5, y_m: 0, angle_deg: -120.0}
+        - {name: back_r150, x_m: -87.5, y_m: 0, angle_deg: 150.0}
+        - {name: back_l150, x_m: -87.5, y_m: 0, angle_deg: -150.0}
+        - {name: back, x_m: -87.5, y_m: 0, angle_deg: 180.0}
       sigma_m: 60.0
       contact_penalty: 50.0
+eval_scenarios: deploy/policies/scenarios/ship_layouts_val100.json   # picks best/ (validation, seed 123)
 agent:
   algo: td3
   actor_hidden: [256, 256]
@@ -50,9 +58,9 @@ learner:
   publish_every: 50
 run:
   seed: 0
-  max_env_steps: 1000000
-  eval_every_s: 60
-  eval_episodes: 20
+  max_env_steps: 2000000
+  eval_every_s: 120
+  eval_episodes: 20             # unused: eval_scenarios flies the 100 validation layouts
   checkpoint_every_s: 120
   best_by: survival
   progress_bar: false
