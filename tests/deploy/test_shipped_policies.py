@@ -52,6 +52,7 @@ def test_layout_suites_are_the_generated_ones() -> None:
 def test_validation_suites_are_the_generated_ones_and_share_nothing_with_the_test_suites() -> None:
     validation = {
         "ship_layouts_val100.json": layout_scenarios(100, seed=123),
+        "ship_layouts_val300.json": layout_scenarios(300, seed=123),
         "ship_piers_val100.json": layout_scenarios(100, seed=123, layouts=("piers",)),
         "ship_random_val300.json": random_scenarios(300, seed=123),
     }
