@@ -375,9 +375,8 @@ class Trainer:
 
     def _shutdown(self, progress: Progress) -> None:
         now = time.monotonic()
-        for task in self.tasks.values():
-            for a in task.actors:
-                a.stop.remote()
+        for actor in [a for t in self.tasks.values() for a in t.actors]:
+            actor.stop.remote()
         refs = [r for t in self.tasks.values() for r in t.runs.values()]
         ray.wait(refs, num_returns=len(refs), timeout=self.cfg.run.call_timeout_s)
         if self.rig is not None:  # e-stop, then deliver its spool before the final checkpoint
@@ -390,9 +389,8 @@ class Trainer:
         self.rerun.close()
 
     def _stop_on_sigterm(self) -> Any:
-        """SIGTERM (a scheduler, ``kill``) stops the run like :meth:`stop`; ``ray.init`` replaces any
-        earlier handler with a ``sys.exit``, so this is set after Ray starts. Returns the handler it
-        replaced (``None`` off the main thread, where signals cannot be handled)."""
+        """SIGTERM (a scheduler, ``kill``) stops the run like :meth:`stop`; set after ``ray.init``, which
+        replaces any handler. Returns the one replaced (``None`` off the main thread: no signals there)."""
         if threading.current_thread() is not threading.main_thread():
             return None
         return signal.signal(signal.SIGTERM, lambda *_: self.stop())
