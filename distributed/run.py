@@ -94,7 +94,7 @@ class Trainer:
         (self.run_dir / "config.json").write_text(cfg.model_dump_json(indent=1))
         self.updates = 0
         self.elapsed_before = 0.0
-        self.env_steps_before = 0  # from the checkpoint, for a replay log without pruned.json (older runs)
+        self.env_steps_before = 0  # from the checkpoint: a resumed replay may count fewer (_env_steps)
         if resume:
             self._restore()
         self.stop_event = threading.Event()
@@ -199,7 +199,7 @@ class Trainer:
     # --- learner loop -------------------------------------------------------------------------------
 
     def _env_steps(self) -> int:
-        """The run's env steps: the replay's count (plus, for an older log, what its wrapped replay lost)."""
+        """Env steps: the replay's count, topped up to the checkpoint's (no log, a lost ``pruned.json``)."""
         return self.steps_offset + int(sum(self.replay.inserted.values()))
 
     def _under_update_cap(self, task: _Task) -> bool:
