@@ -54,6 +54,7 @@ def test_validation_suites_are_the_generated_ones_and_share_nothing_with_the_tes
         "ship_layouts_val100.json": layout_scenarios(100, seed=123),
         "ship_layouts_val300.json": layout_scenarios(300, seed=123),
         "ship_piers_val100.json": layout_scenarios(100, seed=123, layouts=("piers",)),
+        "ship_piers_val300.json": layout_scenarios(300, seed=123, layouts=("piers",)),
         "ship_random_val300.json": random_scenarios(300, seed=123),
     }
     tests = [s for f in ("ship_layouts200.json", "ship_piers200.json", "ship_random200.json")
