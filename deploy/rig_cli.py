@@ -27,6 +27,8 @@ def add_rig_commands(sub: Any) -> None:
     em.add_argument("--fault", action="append", default=[], metavar="KIND@AT[+DUR]",
                     help="pause | freeze | cut at AT s for DUR s, e.g. cut@5+2 (repeatable)")  # fmt: skip
     em.add_argument("--duration", type=float, help="stop after this many seconds (default: Ctrl-C)")
+    em.add_argument("--time-scale", type=float, default=1.0,
+                    help="run faster than real time; the actor needs the same rig.time_scale")  # fmt: skip
     em.add_argument("--firmware-lib", type=Path, help="a built librigcore.so (default: build and cache)")
     em.set_defaults(func=_emulate)
     st = actions.add_parser("stop", help="e-stop: write the stop file the running rig env polls")
@@ -48,16 +50,19 @@ def add_rig_commands(sub: Any) -> None:
 
 
 def _emulate(args: argparse.Namespace) -> int:
+    from hardware_actor.clock import RigClock
     from hardware_actor.emulator.service import EmulateOptions, Fault, run_emulator
     from hardware_actor.session import firmware_library
 
     try:
         faults = tuple(Fault.parse(f) for f in args.fault)
+        RigClock(args.time_scale)
     except ValueError as e:
         raise SystemExit(f"tether rig emulate: {e}") from None
     opts = EmulateOptions(
-        args.mocap_port, args.seed, args.drop, args.delay_ms / 1000.0, faults, args.ros, args.duration
-    )
+        args.mocap_port, args.seed, args.drop, args.delay_ms / 1000.0, faults, args.ros, args.duration,
+        args.time_scale,
+    )  # fmt: skip
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())

@@ -31,6 +31,7 @@ from distributed.config import ExperimentConfig, TaskConfig
 from distributed.rig_config import RigConfig
 from envs.mav.config import MavConfig
 from hardware_actor.actor import EpisodeReport, HardwareActor
+from hardware_actor.clock import RigClock
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
 from hardware_actor.firmware.host import build
 from hardware_actor.mocap.udp_source import UdpMocapSource
@@ -80,7 +81,8 @@ class RigActor:
         port = rig.serial_port
         if rig.emulate:
             lib = build(Path(parts.enter_context(tempfile.TemporaryDirectory(prefix="tether-rigfw-"))))
-            emulator = parts.enter_context(RigEmulator(EmulatorConfig(mocap.address, seed=seed), lib))
+            emu_cfg = EmulatorConfig(mocap.address, seed=seed, time_scale=rig.time_scale)
+            emulator = parts.enter_context(RigEmulator(emu_cfg, lib))
             port = emulator.arduino.slave_path
         link = SerialLink(port)
         parts.callback(link.close)
@@ -88,6 +90,7 @@ class RigActor:
         env = RigEnv(
             task.env.id, link, mocap, config=mav, confirm=self._confirmed,
             auto_reset=rig.auto_reset, estop=self._stop.is_set, max_episode_steps=rig.max_episode_steps,
+            clock=RigClock(rig.time_scale),
         )  # fmt: skip
         spool = TransitionSpool(Path(rig.spool_dir), rig.actor_id)
         parts.callback(spool.close)

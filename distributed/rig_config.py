@@ -33,6 +33,11 @@ class RigConfig(BaseModel):
     noise: NoiseConfig = NoiseConfig(kind="gaussian", sigma=0.1)
     weights_timeout_s: float = Field(2.0, gt=0, description="between-episode weight refresh wait")
     call_timeout_s: float = Field(5.0, gt=0, description="deadline of each insert and weight call")
+    time_scale: float = Field(
+        1.0, gt=0, le=100,
+        description="rig seconds per wall second: > 1 only against an emulator on the same scale (the "
+        "first reset refuses a mocap on another clock, so a real rig cannot be flown faster)",
+    )  # fmt: skip
 
     @model_validator(mode="after")
     def _emulate_udp(self) -> RigConfig:

@@ -1,12 +1,12 @@
 """RigEnv: the real rig as a Gymnasium env with the spaces and reward of the matching ``tether/MAV-*`` task.
 
 Each ``step`` sends the safety-filtered PPM, waits for the next tick of a fixed-rate clock and observes
-the newest mocap frame. The observation, the PPM cast and the reward come from ``envs.mav``.
+the newest mocap frame. The observation, the PPM cast and the reward come from ``envs.mav``. Periods and
+ages are in rig seconds (:class:`hardware_actor.clock.RigClock`: wall time on a real rig).
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
@@ -22,6 +22,7 @@ from envs.mav.layout import ACT_DIM, MOCAP_DIM, OBS_DIM
 from envs.mav.normalise import ObservationNormaliser
 from envs.mav.ppm import PpmCast
 from envs.mav.tasks import GOALS
+from hardware_actor.clock import REAL_TIME, RigClock
 from hardware_actor.fences import task_fences
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.safety import Fence, SafetyLayer, SafetyLimits, state_fault
@@ -34,8 +35,17 @@ def cli_confirm() -> bool:
     return input("MAV hanging still, motors idle. Start the next episode? [y/N] ").strip().lower() == "y"
 
 
+CLOCK_CHECK_S = 1.0  # rig seconds of mocap over which the first reset compares the stamps with the clock
+CLOCK_CHECK_MIN_WALL_S = 0.3  # and at least this much wall time, so that arrival jitter stays small
+CLOCK_TOLERANCE = 0.2
+
+
 class RigStopped(RuntimeError):
     """The e-stop was raised while waiting for the next episode to start."""
+
+
+class RigClockMismatch(RuntimeError):
+    """The mocap stamps do not advance at the rate of the actor's clock: different time scales."""
 
 
 class RigEnv(gym.Env):
@@ -43,6 +53,8 @@ class RigEnv(gym.Env):
 
     ``fences`` overrides the geofence (``()``: none); by default it is ``limits.fences`` if any were given,
     else the task's own geometry widened by a slack (:func:`hardware_actor.fences.task_fences`).
+    ``clock`` faster than real time is for an emulator on the same scale; the first reset checks that the
+    mocap agrees (:class:`RigClockMismatch` otherwise, with the motors idle).
     """
 
     def __init__(
@@ -59,6 +71,7 @@ class RigEnv(gym.Env):
         auto_reset: bool = False,
         estop: Callable[[], bool] = lambda: False,
         max_episode_steps: int | None = None,
+        clock: RigClock = REAL_TIME,
     ) -> None:
         goal_name, default_steps = ENV_IDS[env_id]
         self.cfg = config or MavConfig()
@@ -82,23 +95,25 @@ class RigEnv(gym.Env):
         self.safety = SafetyLayer(replace(limits, fences=fences))
         self.period = 1.0 / self.cfg.control_hz
         self.max_episode_steps = max_episode_steps or default_steps
-        self._deadline = time.monotonic()
+        self.clock = clock
+        self.clock_checked = False
+        self._deadline = clock.now()
         self._steps = 0
 
     def _state(self) -> tuple[np.ndarray, float]:
         latest = self.mocap.latest()
         if latest is None:
             return np.full(MOCAP_DIM, np.nan), float("inf")
-        return np.asarray(latest.frame.values), latest.age()
+        return np.asarray(latest.frame.values), latest.age() * self.clock.time_scale
 
     def _tick(self) -> float:
-        """Sleep to the next deadline of the fixed-rate clock; return the overrun in seconds (>= 0)."""
+        """Sleep to the next deadline of the fixed-rate clock; return the overrun in rig seconds (>= 0)."""
         self._deadline += self.period
-        now = time.monotonic()
+        now = self.clock.now()
         if now > self._deadline:
             overrun, self._deadline = now - self._deadline, now
             return overrun
-        time.sleep(self._deadline - now)
+        self.clock.sleep(self._deadline - now)
         return 0.0
 
     def _idle(self) -> None:
@@ -119,10 +134,33 @@ class RigEnv(gym.Env):
             if age >= self.safety.limits.stale_s:
                 stillness.reset()
             else:
-                stillness.add(time.monotonic(), state)
+                stillness.add(self.clock.now(), state)
             if stillness.still():
                 return
-            time.sleep(self.period)
+            self.clock.sleep(self.period)
+
+    def _check_clock(self) -> None:
+        """With the motors idle, compare how far the mocap stamps and this clock advance over
+        ``CLOCK_CHECK_S``; raise :class:`RigClockMismatch` if they differ by more than 20 %. Without
+        fresh mocap nothing is decided (the safety layer refuses a stale state) and the next reset asks again.
+        """
+        span = max(CLOCK_CHECK_S, CLOCK_CHECK_MIN_WALL_S * self.clock.time_scale)
+        first, end = self.mocap.latest(), self.clock.now() + span
+        while self.clock.now() < end:
+            self._idle()
+            self.clock.sleep(min(self.period, end - self.clock.now()))
+        last = self.mocap.latest()
+        if first is None or last is None or last.frame.seq == first.frame.seq:
+            return
+        waited = (last.received_at - first.received_at) * self.clock.time_scale
+        rate = (last.frame.stamp - first.frame.stamp) / waited
+        if abs(rate - 1.0) > CLOCK_TOLERANCE:
+            raise RigClockMismatch(
+                f"the mocap stamps advanced {rate:.2f} s per second of this actor's clock (time_scale "
+                f"{self.clock.time_scale:g}): the mocap and the actor run on different time scales; set "
+                "the same time_scale on both (a real rig runs only at 1)"
+            )
+        self.clock_checked = True
 
     def _observe(self) -> tuple[np.ndarray, np.ndarray]:
         state, _ = self._state()
@@ -134,10 +172,13 @@ class RigEnv(gym.Env):
     ) -> tuple[np.ndarray, dict]:
         """Idle the motors, wait for the operator (or stillness), then ramp to the task's trim PPM.
 
-        Raises :class:`RigStopped` if the e-stop is raised while waiting (the motors stay idle)."""
+        Raises :class:`RigStopped` if the e-stop is raised while waiting and :class:`RigClockMismatch`
+        if the mocap runs on another time scale (the motors stay idle in both)."""
         super().reset(seed=seed)
         self._wait_for_start()
-        self._deadline = time.monotonic()
+        if not self.clock_checked:
+            self._check_clock()
+        self._deadline = self.clock.now()
         trim = np.asarray(self.cast.trim, np.float64)
         for _ in range(100):  # the ramp is slew limited: a few periods from idle to trim
             state, age = self._state()

@@ -7,6 +7,7 @@ from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+from hardware_actor.clock import RigClock
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
 from hardware_actor.firmware.host import build
 from hardware_actor.mocap.udp_source import UdpMocapSource
@@ -23,13 +24,15 @@ def firmware_library(path: Path | None = None) -> Path:
 
 @dataclass(frozen=True)
 class RigPorts:
-    """Where the rig is: ``emulate`` runs an emulator in this process; else ``serial`` and ``mocap_port``."""
+    """Where the rig is: ``emulate`` runs an emulator in this process; else ``serial`` and ``mocap_port``.
+    ``time_scale`` > 1 only against an emulator on that scale (:mod:`hardware_actor.clock`)."""
 
     emulate: bool = False
     serial: str | None = None
     mocap_port: int = 9870
     seed: int = 0
     firmware_lib: Path | None = None
+    time_scale: float = 1.0
 
 
 @dataclass
@@ -50,7 +53,7 @@ def open_rig(
         mocap = parts.enter_context(UdpMocapSource(port=0 if ports.emulate else ports.mocap_port))
         emulator, serial = None, ports.serial
         if ports.emulate:
-            cfg = EmulatorConfig(mocap.address, seed=ports.seed)
+            cfg = EmulatorConfig(mocap.address, seed=ports.seed, time_scale=ports.time_scale)
             emulator = parts.enter_context(RigEmulator(cfg, firmware_library(ports.firmware_lib)))
             serial = emulator.arduino.slave_path
         if serial is None:
@@ -59,7 +62,7 @@ def open_rig(
         parts.callback(link.close)
         env = RigEnv(
             env_id, link, mocap, confirm=confirm, auto_reset=auto_reset, estop=estop,
-            max_episode_steps=max_episode_steps,
+            max_episode_steps=max_episode_steps, clock=RigClock(ports.time_scale),
         )  # fmt: skip
         parts.callback(env.close)
         yield OpenRig(env, emulator)

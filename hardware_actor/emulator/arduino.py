@@ -10,9 +10,11 @@ import tty
 from collections import deque
 from pathlib import Path
 
+from hardware_actor.clock import REAL_TIME, RigClock
 from hardware_actor.firmware.host import FirmwareCore
 
 TELEMETRY_PERIOD_S = 0.1
+POLL_S = 0.005  # rig seconds between firmware ticks when no byte arrives (at least 1 ms of wall time)
 
 
 class EmulatedArduino:
@@ -20,11 +22,13 @@ class EmulatedArduino:
 
     ``slave_path`` is what the actor opens with pyserial. ``cut`` drops every byte (a pulled cable): the
     firmware's own watchdog then fails safe after 300 ms. ``accepted`` logs ``(time.monotonic(), seq)`` of
-    the latest valid command frames (the PPM-out instant, for latency measurements).
+    the latest valid command frames (the PPM-out instant, for latency measurements). The firmware's
+    millisecond clock and the telemetry period run on ``clock`` (rig time).
     """
 
-    def __init__(self, firmware_lib: Path) -> None:
+    def __init__(self, firmware_lib: Path, clock: RigClock = REAL_TIME) -> None:
         self.core = FirmwareCore(firmware_lib)
+        self.clock = clock
         self._master, slave = os.openpty()
         tty.setraw(slave)
         self.slave_path = os.ttyname(slave)
@@ -33,13 +37,13 @@ class EmulatedArduino:
         self.accepted: deque[tuple[float, int]] = deque(maxlen=4096)
         self._lock = threading.Lock()
         self._stop = threading.Event()
-        self._t0 = time.monotonic()
+        self._t0 = clock.now()
         self._thread = threading.Thread(target=self._run, name="emulated-arduino", daemon=True)
         self._thread.start()
 
     def now_ms(self) -> int:
         """The firmware's millisecond clock."""
-        return int((time.monotonic() - self._t0) * 1000)
+        return int((self.clock.now() - self._t0) * 1000)
 
     def channels(self) -> tuple[tuple[int, int, int, int], bool]:
         """The PPM the firmware outputs now and whether it is in failsafe."""
@@ -55,9 +59,9 @@ class EmulatedArduino:
         os.close(self._slave)
 
     def _run(self) -> None:
-        last_report = 0.0
+        last_report, poll = 0.0, max(0.001, self.clock.wall(POLL_S))
         while not self._stop.is_set():
-            ready, _, _ = select.select([self._master], [], [], 0.005)
+            ready, _, _ = select.select([self._master], [], [], poll)
             data = os.read(self._master, 256) if ready else b""
             with self._lock:
                 now = self.now_ms()
@@ -65,8 +69,8 @@ class EmulatedArduino:
                 if valid:
                     self.accepted.append((time.monotonic(), self.core.last_seq))
                 self.core.tick(now)
-                due = time.monotonic() - last_report >= TELEMETRY_PERIOD_S
+                due = self.clock.now() - last_report >= TELEMETRY_PERIOD_S
                 telemetry = self.core.telemetry() if (valid or due) and not self.cut.is_set() else b""
             if telemetry:
                 os.write(self._master, telemetry)
-                last_report = time.monotonic()
+                last_report = self.clock.now()

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import socket
 import threading
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,6 +15,7 @@ from envs.mav.goals import StringClimbGoal
 from envs.mav.layout import MOCAP_DIM
 from envs.mav.sim import MavSim
 from envs.mav.tasks import hanging_start
+from hardware_actor.clock import RigClock
 from hardware_actor.emulator.arduino import EmulatedArduino
 from hardware_actor.emulator.delay import DelayedSender
 from hardware_actor.mocap.wire import MocapFrame, encode
@@ -30,33 +30,40 @@ def emulator_config() -> MavConfig:
 @dataclass
 class EmulatorConfig:
     """Where mocap goes, the world's config and seed; ``mocap_drop`` is the chance a frame is lost and
-    ``mocap_delay_s`` a transport delay added to the sim's own mocap latency (network, VRPN, ROS)."""
+    ``mocap_delay_s`` a transport delay added to the sim's own mocap latency (network, VRPN, ROS).
+    ``time_scale`` > 1 runs the world, the firmware clock and the mocap stamps faster than real time
+    (:class:`hardware_actor.clock.RigClock`); the actor must use the same scale."""
 
     mocap_target: tuple[str, int]
     mav: MavConfig = field(default_factory=emulator_config)
     seed: int = 0
     mocap_drop: float = 0.0
     mocap_delay_s: float = 0.0
+    time_scale: float = 1.0
 
 
 class RigEmulator:
-    """Runs the world in real time in a thread; ``arduino.slave_path`` is the serial port to open.
+    """Runs the world on its clock in a thread; ``arduino.slave_path`` is the serial port to open.
 
     Faults: ``pause_mocap`` (the Vicon stops streaming), ``freeze_mocap`` (it keeps streaming the last
     values with fresh stamps: a stuck tracker), ``arduino.cut`` (the serial cable is pulled).
+    ``max_lag_s``: the most rig seconds the world has been behind its schedule (a CPU too slow for the
+    time scale shows here).
     """
 
     def __init__(self, cfg: EmulatorConfig, firmware_lib: Path) -> None:
         self.cfg = cfg
-        self.arduino = EmulatedArduino(firmware_lib)
+        self.clock = RigClock(cfg.time_scale)
+        self.arduino = EmulatedArduino(firmware_lib, self.clock)
         self.rng = np.random.default_rng(cfg.seed)
         self.sim = MavSim(1, cfg.mav)
         self.sim.reset(np.ones(1, bool), self.rng, hanging_start(self.sim, StringClimbGoal(), 1, self.rng))
         self.pause_mocap = threading.Event()
         self.freeze_mocap = threading.Event()
         self.frames_sent = 0
+        self.max_lag_s = 0.0
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._delay = DelayedSender(self._sock, cfg.mocap_delay_s)
+        self._delay = DelayedSender(self._sock, self.clock.wall(cfg.mocap_delay_s))
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="rig-emulator", daemon=True)
         self._thread.start()
@@ -76,8 +83,8 @@ class RigEmulator:
         self.close()
 
     def _run(self) -> None:
-        period = 1.0 / self.cfg.mav.control_hz
-        deadline = time.monotonic()
+        period, clock = 1.0 / self.cfg.mav.control_hz, self.clock
+        deadline = clock.now()
         seq, values = 0, ()
         while not self._stop.is_set():
             ppm, _ = self.arduino.channels()
@@ -86,8 +93,9 @@ class RigEmulator:
             if not (self.freeze_mocap.is_set() and values):
                 values = tuple(float(v) for v in self.sim.observe_raw()[0, :MOCAP_DIM])
             if not self.pause_mocap.is_set() and self.rng.random() >= self.cfg.mocap_drop:
-                self._delay.put(encode(MocapFrame(seq, time.time(), values)), self.cfg.mocap_target)
+                self._delay.put(encode(MocapFrame(seq, clock.stamp(), values)), self.cfg.mocap_target)
                 self.frames_sent += 1
             seq += 1
             deadline += period
-            self._stop.wait(max(0.0, deadline - time.monotonic()))
+            self.max_lag_s = max(self.max_lag_s, clock.now() - deadline)
+            clock.wait(self._stop, deadline - clock.now())

@@ -46,7 +46,8 @@ class Fault:
 
 @dataclass(frozen=True)
 class EmulateOptions:
-    """What ``tether rig emulate`` runs: where mocap goes, the noise/fault knobs, ROS or plain UDP."""
+    """What ``tether rig emulate`` runs: where mocap goes, the noise/fault knobs, ROS or plain UDP, and the
+    time scale (fault times and the duration are in rig seconds)."""
 
     mocap_port: int = 9870
     seed: int = 0
@@ -55,6 +56,7 @@ class EmulateOptions:
     faults: tuple[Fault, ...] = ()
     ros: bool = False
     duration_s: float | None = None
+    time_scale: float = 1.0
 
 
 def _fault_event(emu: RigEmulator, kind: str) -> threading.Event:
@@ -92,19 +94,20 @@ def run_emulator(
         if opts.ros:
             target = _start_ros(parts, opts.mocap_port, announce)
         cfg = EmulatorConfig(
-            target, seed=opts.seed, mocap_drop=opts.mocap_drop, mocap_delay_s=opts.mocap_delay_s
-        )
+            target, seed=opts.seed, mocap_drop=opts.mocap_drop, mocap_delay_s=opts.mocap_delay_s,
+            time_scale=opts.time_scale,
+        )  # fmt: skip
         emu = parts.enter_context(RigEmulator(cfg, firmware_lib))
         announce(f"serial: {emu.arduino.slave_path}")
         announce(f"mocap: udp 127.0.0.1:{opts.mocap_port}")
-        start = time.monotonic()
+        clock = emu.clock
+        start = clock.now()
         for at, kind, on in _timeline(opts.faults):
-            if stop.wait(max(0.0, start + at - time.monotonic())):
+            if clock.wait(stop, start + at - clock.now()):
                 return
             (_fault_event(emu, kind).set if on else _fault_event(emu, kind).clear)()
-            announce(f"fault: {kind} {'on' if on else 'off'} at {time.monotonic() - start:.2f} s")
-        left = None if opts.duration_s is None else max(0.0, start + opts.duration_s - time.monotonic())
-        stop.wait(left)
+            announce(f"fault: {kind} {'on' if on else 'off'} at {clock.now() - start:.2f} s")
+        clock.wait(stop, None if opts.duration_s is None else start + opts.duration_s - clock.now())
 
 
 class EmulatorProcess:

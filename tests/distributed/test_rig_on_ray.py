@@ -1,6 +1,7 @@
 """The rig actor on a real local Ray that offers ``rig: 1``, flying the emulator (real firmware C core, pty
 serial, UDP mocap): its transitions reach replay under ``real`` exactly once across a replay-shard restart
-and a rig-laptop crash between a store and its ack, and it picks up newer weights between episodes.
+and a rig-laptop crash between a store and its ack, and it picks up newer weights between episodes. It
+flies at three times real time (``rig.time_scale``), so the emulator and the actor must share the clock.
 
 Runs as a child process: it needs its own ``ray.init`` with the ``rig`` resource (the session's Ray has none).
 """
@@ -38,7 +39,7 @@ SCRIPT = textwrap.dedent(
     ray.init(address="local", num_cpus=2, resources={"rig": 1}, include_dashboard=False,
              object_store_memory=128 * 2**20, log_to_driver=False, namespace="rig-test")
     rig = RigConfig(emulate=True, max_episode_steps=4, chunk_size=2, spool_dir=str(tmp / "spool"),
-                    call_timeout_s=2.0, weights_timeout_s=1.0)
+                    call_timeout_s=2.0, weights_timeout_s=1.0, time_scale=3.0)  # emulator and actor both
     cfg = ExperimentConfig(env={"id": "tether/MAV-StringClimb-v0"}, agent={"actor_hidden": [16]}, rig=rig)
     task = cfg.all_tasks()[0].task_name
     replay = ReplayConfig(capacity=1000, min_size=1, persist_interval_s=0.1)

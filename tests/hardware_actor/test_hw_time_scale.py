@@ -1,0 +1,102 @@
+"""The rig faster than real time: emulator and actor on one scaled clock, and the check that refuses a
+mocap on another clock (what protects a real rig from an actor set faster than real time)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from distributed.rig_config import RigConfig
+from hardware_actor.clock import RigClock
+from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.mocap.udp_source import UdpMocapSource
+from hardware_actor.rig_env import RigClockMismatch, RigEnv
+from hardware_actor.safety import SafetyLimits
+from hardware_actor.serial_link import SerialLink
+
+pytestmark = pytest.mark.firmware
+IDLE = (1100, 1100, 1500, 1500)
+THROTTLE_DOWN = np.array([-1.0, -1.0, 0.0, 0.0])  # both motors towards idle: the MAV hangs, nothing trips
+SCALE = 3.0  # the world costs ~0.1 s of CPU per rig second (n=1 numpy): ~10x would take a whole core
+
+
+def _rig(firmware_lib: Path, emulator_scale: float, actor_scale: float, steps: int = 15):
+    mocap = UdpMocapSource()
+    emu = RigEmulator(EmulatorConfig(mocap.address, time_scale=emulator_scale), firmware_lib)
+    link = SerialLink(emu.arduino.slave_path)
+    # stale after 0.5 rig s, not 0.1: a starved CPU must not end the episode early
+    env = RigEnv(
+        "tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=steps,
+        clock=RigClock(actor_scale), limits=SafetyLimits(stale_s=0.5),
+    )  # fmt: skip
+    assert mocap.wait_for(0, timeout=5.0) is not None
+    return mocap, emu, link, env
+
+
+def _close(mocap, emu, link, env) -> None:
+    env.close()
+    link.close()
+    emu.close()
+    mocap.close()
+
+
+def test_an_episode_at_three_times_real_time_covers_the_same_rig_time_in_a_third_of_the_wall_time(
+    firmware_lib: Path,
+) -> None:
+    parts = mocap, _, _, env = _rig(firmware_lib, SCALE, SCALE)
+    try:
+        env.reset()
+        assert env.clock_checked
+        first, t0 = mocap.latest(), time.monotonic()
+        steps, done = 0, False
+        while not done:
+            _, _, terminated, truncated, info = env.step(THROTTLE_DOWN)
+            steps, done = steps + 1, terminated or truncated
+        wall, last = time.monotonic() - t0, mocap.latest()
+        assert steps == 15 and info["safety"] is None  # 3 rig seconds at 5 Hz, nothing tripped
+        rig_s = last.frame.stamp - first.frame.stamp  # the emulator's own clock, in its stamps
+        assert rig_s == pytest.approx(steps * env.period, rel=0.2)
+        assert wall < steps * env.period / 2  # real time would take 3 s
+    finally:
+        _close(*parts)
+
+
+def test_the_firmware_watchdog_counts_rig_milliseconds(firmware_lib: Path, wait_until) -> None:
+    parts = _, emu, link, _ = _rig(firmware_lib, SCALE, SCALE)
+    try:
+        ack = link.wait_ack(link.send((1500, 1500, 1500, 1500)), timeout=1.0)
+        assert ack is not None and not ack.failsafe
+        emu.arduino.cut.set()
+        last_frame_at = emu.arduino.accepted[-1][0]  # wall time the firmware took the last command
+        wait_until(lambda: emu.arduino.channels()[1], timeout=1.0)
+        rig_s = (time.monotonic() - last_frame_at) * SCALE
+        assert 0.3 <= rig_s <= 0.6  # the 300 ms watchdog, 100 ms of wall time here
+        assert emu.arduino.channels()[0] == IDLE
+    finally:
+        _close(*parts)
+
+
+@pytest.mark.parametrize(("emulator_scale", "actor_scale"), [(1.0, SCALE), (SCALE, 1.0)])
+def test_an_actor_on_another_time_scale_than_its_mocap_refuses_to_fly(
+    firmware_lib: Path, emulator_scale: float, actor_scale: float
+) -> None:
+    parts = _, emu, _, env = _rig(firmware_lib, emulator_scale, actor_scale)
+    try:
+        with pytest.raises(RigClockMismatch, match="different time scales"):
+            env.reset()
+        assert emu.arduino.channels()[0] == IDLE  # never left idle
+        assert not env.clock_checked
+    finally:
+        _close(*parts)
+
+
+def test_bad_time_scales_are_refused_where_they_are_set() -> None:
+    with pytest.raises(ValueError, match="time_scale"):
+        RigClock(0.0)
+    with pytest.raises(ValueError, match="time_scale"):
+        RigClock(float("nan"))
+    with pytest.raises(ValueError, match="time_scale"):
+        RigConfig(emulate=True, time_scale=-2.0)
