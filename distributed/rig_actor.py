@@ -3,12 +3,14 @@ driver's handle on it.
 
 Episodes fly in a thread of the actor process, so ``status``/``confirm``/``stop`` are answered meanwhile.
 Transitions go through the local spool to one replay shard with their idempotency key (exactly once);
-weights are pulled between episodes with a deadline on every remote call.
+weights are pulled between episodes with a deadline on every remote call. Every episode's report is
+appended to ``SPOOL_DIR/episodes.jsonl`` on the rig machine (the rig's learning curve, kept with its data).
 """
 
 from __future__ import annotations
 
 import contextlib
+import json
 import logging
 import tempfile
 import threading
@@ -81,7 +83,7 @@ class RigActor:
         port = rig.serial_port
         if rig.emulate:
             lib = build(Path(parts.enter_context(tempfile.TemporaryDirectory(prefix="tether-rigfw-"))))
-            emu_cfg = EmulatorConfig(mocap.address, seed=seed, time_scale=rig.time_scale)
+            emu_cfg = EmulatorConfig(mocap.address, rig.emulated_mav(), seed=seed, time_scale=rig.time_scale)
             emulator = parts.enter_context(RigEmulator(emu_cfg, lib))
             port = emulator.arduino.slave_path
         link = SerialLink(port)
@@ -94,6 +96,7 @@ class RigActor:
         )  # fmt: skip
         spool = TransitionSpool(Path(rig.spool_dir), rig.actor_id)
         parts.callback(spool.close)
+        self._episode_log = parts.enter_context((Path(rig.spool_dir) / "episodes.jsonl").open("a"))
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
         logger = None if rerun_cfg is None else rig_logger(rerun_cfg, rig.actor_id, mav, env.goal)
         hw = HardwareActor(
@@ -147,6 +150,9 @@ class RigActor:
                     self.last = report
                     if report.safety is not None:
                         self.trips[report.safety] += 1
+                    line = {"t": time.time(), "episode": self.episodes, "real_steps": self.steps}
+                self._episode_log.write(json.dumps({**line, **asdict(report)}) + "\n")
+                self._episode_log.flush()
         except RigStopped:
             pass
         except Exception as exc:  # reported by status; a human decides when to fly again

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from actors.noise import NoiseConfig
+from envs.mav.config import MavConfig
+from hardware_actor.emulator.rig import emulator_config
 
 
 class RigConfig(BaseModel):
@@ -24,6 +26,11 @@ class RigConfig(BaseModel):
     mocap_port: int = Field(9870, ge=1, le=65535, description="UDP port the actor listens on (localhost)")
     emulate: bool = Field(
         False, description="run the RigEmulator in the rig actor's process (no hardware, no operator confirm)"
+    )
+    emulator_mav: dict[str, Any] = Field(
+        default_factory=dict,
+        description="MavConfig fields of the emulated MAV over the emulator's defaults (a sim-to-real gap, "
+        "e.g. {airframe: {k_bat: 0.8}, randomisation: {enabled: false}}); its control_hz stays 100",
     )
     auto_reset: bool = Field(False, description="start episodes when the MAV hangs still, not on confirm")
     max_episodes: int | None = Field(None, ge=1)
@@ -43,7 +50,19 @@ class RigConfig(BaseModel):
     def _emulate_udp(self) -> RigConfig:
         if self.emulate and self.mocap != "udp":
             raise ValueError("rig.emulate streams mocap over UDP: set rig.mocap to 'udp'")
+        if self.emulator_mav and not self.emulate:
+            raise ValueError("rig.emulator_mav sets the emulated MAV: it needs rig.emulate: true")
+        if "control_hz" in self.emulator_mav:
+            raise ValueError("rig.emulator_mav: control_hz is the world rate of the emulator (100 Hz)")
+        try:
+            self.emulated_mav()  # a bad field is reported here, before the run starts
+        except ValidationError as e:
+            raise ValueError(f"rig.emulator_mav: {e}") from None
         return self
+
+    def emulated_mav(self) -> MavConfig:
+        """The emulated MAV's config: the emulator's defaults with ``emulator_mav`` over them."""
+        return emulator_config(self.emulator_mav)
 
 
 def local_resources(rig: RigConfig | None) -> dict[str, float] | None:

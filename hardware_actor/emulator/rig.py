@@ -7,6 +7,7 @@ import socket
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -21,10 +22,11 @@ from hardware_actor.emulator.delay import DelayedSender
 from hardware_actor.mocap.wire import MocapFrame, encode
 
 
-def emulator_config() -> MavConfig:
-    """The emulator's world: 100 Hz steps (one per mocap sample) and randomised parameters, so the
-    emulated MAV differs from the sim actors' nominal one (a sim-to-real gap)."""
-    return MavConfig(control_hz=100.0)
+def emulator_config(fields: dict[str, Any] | None = None) -> MavConfig:
+    """The emulator's world: 100 Hz steps (one per mocap sample) and, by default, randomised parameters
+    (one draw), so the emulated MAV differs from the sim actors' nominal one (a sim-to-real gap).
+    ``fields`` are MavConfig fields over that (nested parts keep their other defaults)."""
+    return MavConfig.model_validate({**(fields or {}), "control_hz": 100.0})
 
 
 @dataclass

@@ -90,6 +90,7 @@ SCRIPT = textwrap.dedent(
         "rewards_match": sorted(np.concatenate([b.reward for b in spooled]).tolist())
                          == sorted(ring["reward"][:n].tolist()),
         "versions": sorted(set(ring["policy_version"][:n].tolist())),
+        "episode_log": [json.loads(x) for x in (tmp / "spool" / "episodes.jsonl").read_text().splitlines()],
     }))
     ray.shutdown()
     """
@@ -112,3 +113,7 @@ def test_rig_actor_flies_the_emulator_into_replay_exactly_once(tmp_path: Path) -
     assert r["resent"] >= 1 and r["resent_ok"]
     assert r["real_rows"] == r["spooled_rows"] == final["steps"]  # every real step, exactly once
     assert r["duplicates"] >= r["resent"] and r["rewards_match"]
+    episodes = r["episode_log"]  # one line per episode, on the rig machine, as the status counted them
+    assert [e["episode"] for e in episodes] == list(range(1, final["episodes"] + 1))
+    assert episodes[-1]["real_steps"] == sum(e["steps"] for e in episodes) == final["steps"]
+    assert {"reward", "policy_version", "safety"} <= set(episodes[-1])

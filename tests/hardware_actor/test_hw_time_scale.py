@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from distributed.rig_config import RigConfig
 from hardware_actor.clock import RigClock
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
 from hardware_actor.mocap.udp_source import UdpMocapSource
@@ -93,10 +92,8 @@ def test_an_actor_on_another_time_scale_than_its_mocap_refuses_to_fly(
         _close(*parts)
 
 
-def test_bad_time_scales_are_refused_where_they_are_set() -> None:
+def test_a_clock_refuses_a_time_scale_that_is_not_a_positive_number() -> None:
     with pytest.raises(ValueError, match="time_scale"):
         RigClock(0.0)
     with pytest.raises(ValueError, match="time_scale"):
         RigClock(float("nan"))
-    with pytest.raises(ValueError, match="time_scale"):
-        RigConfig(emulate=True, time_scale=-2.0)

@@ -1,0 +1,33 @@
+"""The rig actor's settings: what the emulated MAV is, and the settings that cannot go together."""
+
+from __future__ import annotations
+
+import pytest
+
+from distributed.rig_config import RigConfig, local_resources
+
+
+def test_the_emulated_mav_is_the_emulators_world_with_the_given_fields_over_it() -> None:
+    rig = RigConfig(
+        emulate=True, emulator_mav={"airframe": {"k_bat": 0.8}, "randomisation": {"enabled": False}}
+    )
+    mav = rig.emulated_mav()
+    assert mav.control_hz == 100.0 and mav.airframe.k_bat == 0.8 and not mav.randomisation.enabled
+    assert mav.airframe.mass_kg == RigConfig(emulate=True).emulated_mav().airframe.mass_kg  # others kept
+    assert RigConfig(emulate=True).emulated_mav().randomisation.enabled  # default: one randomised draw
+    assert local_resources(rig) == {"rig": 1.0}
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"emulate": True, "emulator_mav": {"airframe": {"k_bat": -1.0}}}, r"(?s)rig.emulator_mav:.*k_bat"),
+        ({"emulate": True, "emulator_mav": {"airframe": {"wings": 3}}}, r"(?s)rig.emulator_mav:.*wings"),
+        ({"emulate": True, "emulator_mav": {"control_hz": 5.0}}, r"control_hz is the world rate"),
+        ({"emulator_mav": {"airframe": {"k_bat": 0.8}}}, r"needs rig.emulate: true"),
+        ({"emulate": True, "time_scale": 0.0}, r"time_scale"),
+    ],
+)
+def test_bad_rig_settings_are_refused_naming_the_field(fields: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        RigConfig(**fields)
