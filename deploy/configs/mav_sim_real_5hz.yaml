@@ -1,0 +1,55 @@
+# Sim + real at the rig's 5 Hz (issue 7, item 5): MAV goal 1 (string climb, height reward) learnt from
+# sim actors and the hardware actor flying the rig emulator as the "real" MAV, three times faster than
+# real time. The emulated MAV is one fixed airframe outside the sim's randomisation (slower motors, a
+# weaker battery, slower servos), so sim and "real" differ on purpose. The arms of the study set
+# replay.source_fractions (and actors.num_actors) on the command line: see deploy/policies/RESULTS.md.
+env:
+  id: tether/MAV-StringClimb-v0
+  kwargs:
+    max_episode_steps: 150          # 30 s at 5 Hz
+agent:                              # as mav_string_climb_5hz.yaml
+  algo: td3
+  actor_hidden: [256, 256]
+  critic_hidden: [256, 256]
+  critic_action_layer: 0
+  actor_lr: 3.0e-4
+  critic_lr: 3.0e-4
+  tau: 0.005
+  gamma: 0.98
+  batch_size: 256
+  n_step: 3
+actors:
+  num_actors: 1
+  envs_per_actor: 32
+  chunk_size: 128
+  warmup_steps: 2000
+  noise: {kind: gaussian, sigma: 0.1}
+replay:
+  capacity: 1000000
+  min_size: 2000
+  samples_per_insert: 1024          # up to 4 updates per transition: real-only is not starved of updates
+  samples_per_insert_buffer: 50000
+  source_fractions: {sim: 0.5, real: 0.5}
+learner:
+  publish_every: 50
+run:
+  seed: 0
+  max_env_steps: 5000000
+  eval_every_s: 60
+  eval_episodes: 20                 # in sim (the nominal-randomised MAV); the rig's own curve is episodes.jsonl
+  checkpoint_every_s: 120
+  best_by: return
+  progress_bar: false
+rig:
+  emulate: true
+  time_scale: 3.0                   # 15 real transitions a second instead of 5
+  auto_reset: true                  # each episode starts once the emulated MAV hangs still
+  max_episode_steps: 150
+  spool_dir: runs/rig0/spool        # set per arm: RUN_DIR/spool
+  chunk_size: 16
+  noise: {kind: gaussian, sigma: 0.1}
+  emulator_mav:                     # outside RandomisationConfig's spans
+    airframe: {tau_motor_s: 0.15, k_bat: 0.84, servo_omega_rad_s: 20.0}
+    randomisation: {enabled: false}
+rerun:
+  mode: "off"
