@@ -1,0 +1,98 @@
+"""The sim + real study's figures: each arm's return on the (emulated) rig against the real transitions
+it has flown, from the rig actor's ``SPOOL_DIR/episodes.jsonl``.
+
+    python -m deploy.policies.sim_real_study OUT.png real-only=runs/sr_real mix-50=runs/sr_mix50 ...
+
+Prints, per arm, the real transitions flown, the mean return of the last ``--window`` episodes, and the
+real transitions after which its running mean first reached the first arm's final return (the first arm
+is the reference: real-only). A run directory's rig spool is ``RUN_DIR/spool``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ArmCurve:
+    """One arm: real transitions flown after each episode and that episode's return."""
+
+    name: str
+    real_steps: np.ndarray
+    returns: np.ndarray
+
+    def running_mean(self, window: int) -> np.ndarray:
+        """Mean of the last ``window`` episode returns after each episode (fewer at the start)."""
+        sums = np.cumsum(np.concatenate([[0.0], self.returns]))
+        lo = np.maximum(np.arange(1, len(self.returns) + 1) - window, 0)
+        return (sums[1:] - sums[lo]) / (np.arange(1, len(self.returns) + 1) - lo)
+
+    def steps_to_reach(self, target: float, window: int) -> int | None:
+        """Real transitions after which the running mean first reached ``target`` (None: never)."""
+        hit = np.flatnonzero(self.running_mean(window) >= target)
+        return int(self.real_steps[hit[0]]) if hit.size else None
+
+
+def load_arm(name: str, run_dir: Path) -> ArmCurve:
+    """The curve of ``run_dir``'s rig; raises ``ValueError`` naming the file if it has no episode."""
+    path = run_dir / "spool" / "episodes.jsonl"
+    try:
+        rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    except (OSError, json.JSONDecodeError) as e:
+        raise ValueError(f"{path}: cannot read the rig's episode log ({e})") from None
+    if not rows:
+        raise ValueError(f"{path}: no episode flown")
+    return ArmCurve(name, np.array([r["real_steps"] for r in rows]), np.array([r["reward"] for r in rows]))
+
+
+def plot(arms: list[ArmCurve], out: Path, window: int, title: str) -> None:
+    """Running mean of the rig return vs real transitions flown, one line per arm."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for arm in arms:
+        ax.plot(arm.real_steps, arm.running_mean(window), label=arm.name)
+    ax.set_xlabel("real transitions flown (rig emulator)")
+    ax.set_ylabel(f"rig return, mean of last {window} episodes")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+
+
+def main() -> None:
+    """Print the study's table and write its figure."""
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("out", type=Path)
+    p.add_argument("arms", nargs="+", metavar="NAME=RUN_DIR", help="the first arm is the reference")
+    p.add_argument("--window", type=int, default=10, help="episodes per running mean")
+    p.add_argument("--title", default="MAV string climb, 5 Hz: sim + real")
+    args = p.parse_args()
+    try:
+        arms = [load_arm(name, Path(d)) for name, _, d in (a.partition("=") for a in args.arms)]
+    except ValueError as e:
+        raise SystemExit(f"sim_real_study: {e}") from None
+    ref = arms[0]
+    target = float(ref.running_mean(args.window)[-1])
+    print(f"reference {ref.name}: final return {target:.1f} after {ref.real_steps[-1]} real transitions")
+    for arm in arms:
+        reached = arm.steps_to_reach(target, args.window)
+        ratio = "" if reached is None else f" ({ref.real_steps[-1] / max(reached, 1):.1f} x fewer)"
+        print(
+            f"{arm.name}: {len(arm.returns)} episodes, {arm.real_steps[-1]} real transitions, final "
+            f"{arm.running_mean(args.window)[-1]:.1f}, reached {target:.1f} after {reached}{ratio}"
+        )
+    plot(arms, args.out, args.window, args.title)
+
+
+if __name__ == "__main__":
+    main()

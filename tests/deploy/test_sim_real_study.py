@@ -1,0 +1,32 @@
+"""The sim + real study's reading of the rig's episode log: running means and when an arm reached a return."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from deploy.policies.sim_real_study import load_arm
+
+
+def _log(run: Path, returns: list[float], steps: int = 150) -> Path:
+    (run / "spool").mkdir(parents=True)
+    rows = [{"episode": i + 1, "real_steps": steps * (i + 1), "reward": r} for i, r in enumerate(returns)]
+    (run / "spool" / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    return run
+
+
+def test_running_mean_and_the_real_transitions_to_reach_a_return(tmp_path: Path) -> None:
+    arm = load_arm("mix", _log(tmp_path / "a", [0.0, 10.0, 20.0, 30.0, 40.0]))
+    np.testing.assert_allclose(arm.running_mean(2), [0.0, 5.0, 15.0, 25.0, 35.0])
+    assert arm.steps_to_reach(15.0, window=2) == 450  # after the third episode
+    assert arm.steps_to_reach(36.0, window=2) is None
+
+
+def test_a_missing_or_empty_episode_log_names_the_file(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"episodes\.jsonl: cannot read"):
+        load_arm("x", tmp_path / "none")
+    with pytest.raises(ValueError, match="no episode flown"):
+        load_arm("x", _log(tmp_path / "empty", []))
