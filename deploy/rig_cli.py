@@ -46,6 +46,7 @@ def add_rig_commands(sub: Any) -> None:
     rec.add_argument("--auto-reset", action="store_true", help="start when hanging still, no prompt")
     rec.add_argument("--stop-file", type=Path, help="default: $TETHER_STOP_FILE or ~/.tether/STOP")
     rec.add_argument("--firmware-lib", type=Path)
+    rec.add_argument("--time-scale", type=float, default=1.0, help="emulator only: as rig emulate's")
     rec.set_defaults(func=_record)
 
 
@@ -89,7 +90,9 @@ def _record(args: argparse.Namespace) -> int:
     from hardware_actor.session import RigPorts, open_rig
     from hardware_actor.spool import TransitionSpool
 
-    ports = RigPorts(args.emulate, args.serial, args.mocap_port, firmware_lib=args.firmware_lib)
+    ports = RigPorts(
+        args.emulate, args.serial, args.mocap_port, firmware_lib=args.firmware_lib, time_scale=args.time_scale
+    )
     estop = EStop(args.stop_file or default_stop_file())
     spool = TransitionSpool(args.out, DEMO)
     confirm = (lambda: True) if args.emulate else cli_confirm  # nobody needs to hold the emulated MAV

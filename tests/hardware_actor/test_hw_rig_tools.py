@@ -160,6 +160,7 @@ def test_record_scripted_demos_on_the_emulator_and_load_them(
     out = tmp_path / "demos"
     argv = ["rig", "record", "--emulate", "--firmware-lib", str(firmware_lib), "--out", str(out)]
     argv += ["--episodes", "2", "--max-steps", "3", "--stop-file", str(tmp_path / "STOP")]
+    argv += ["--time-scale", "3"]  # emulator and actor on one clock, 3 x real time
     assert main(argv) == 0
     batches = list(load_demos(out))
     recorded = re.search(r"recorded 2 episodes, (\d+) demo transitions", capsys.readouterr().out)
