@@ -95,9 +95,8 @@ def _record(args: argparse.Namespace) -> int:
     )
     estop = EStop(args.stop_file or default_stop_file())
     spool = TransitionSpool(args.out, DEMO)
-    confirm = (lambda: True) if args.emulate else cli_confirm  # nobody needs to hold the emulated MAV
     with estop.on_sigint(), open_rig(
-        ports, args.task, estop, confirm=confirm, auto_reset=args.auto_reset,
+        ports, args.task, estop, confirm=cli_confirm, auto_reset=args.auto_reset,
         max_episode_steps=args.max_steps,
     ) as rig:  # fmt: skip
         act = ClimbScript(rig.env.cfg.action.zeta_us)

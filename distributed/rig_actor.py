@@ -80,12 +80,12 @@ class RigActor:
     def _open(self, task: TaskConfig, seed: int, rerun_cfg: RerunConfig | None) -> HardwareActor:
         rig, parts = self.rig, self._parts
         mocap = parts.enter_context(UdpMocapSource(port=0 if rig.emulate else rig.mocap_port))
-        port = rig.serial_port
+        port, self._emulator = rig.serial_port, None
         if rig.emulate:
             lib = build(Path(parts.enter_context(tempfile.TemporaryDirectory(prefix="tether-rigfw-"))))
             emu_cfg = EmulatorConfig(mocap.address, rig.emulated_mav(), seed=seed, time_scale=rig.time_scale)
-            emulator = parts.enter_context(RigEmulator(emu_cfg, lib))
-            port = emulator.arduino.slave_path
+            self._emulator = parts.enter_context(RigEmulator(emu_cfg, lib))
+            port = self._emulator.arduino.slave_path
         link = SerialLink(port)
         parts.callback(link.close)
         mav = MavConfig.model_validate(task.env.kwargs.get("config") or {})
@@ -135,8 +135,11 @@ class RigActor:
         return None if answer is None else ray.get(answer[1][0], timeout=timeout)
 
     def _confirmed(self) -> bool:
-        """The operator's go (:meth:`confirm`; always given on the emulator), polled so the e-stop is seen."""
-        go = self.rig.emulate or self._go.wait(CONFIRM_POLL_S)
+        """The operator's go (:meth:`confirm`; on the emulator its stand-in steadies the MAV and goes),
+        polled so the e-stop is seen."""
+        if self._emulator is not None:
+            return self._emulator.operator_go()
+        go = self._go.wait(CONFIRM_POLL_S)
         self._go.clear()
         return go
 

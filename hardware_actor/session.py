@@ -48,14 +48,15 @@ def open_rig(
     ports: RigPorts, env_id: str, estop: Callable[[], bool], *, confirm: Callable[[], bool] = cli_confirm,
     auto_reset: bool = False, max_episode_steps: int | None = None,
 ) -> Iterator[OpenRig]:  # fmt: skip
-    """Mocap source, serial link (and emulator) and a :class:`RigEnv` on them; all closed on exit."""
+    """Mocap source, serial link (and emulator) and a :class:`RigEnv` on them; all closed on exit. On the
+    emulator its operator stand-in (:meth:`RigEmulator.operator_go`) replaces ``confirm``."""
     with ExitStack() as parts:
         mocap = parts.enter_context(UdpMocapSource(port=0 if ports.emulate else ports.mocap_port))
         emulator, serial = None, ports.serial
         if ports.emulate:
             cfg = EmulatorConfig(mocap.address, seed=ports.seed, time_scale=ports.time_scale)
             emulator = parts.enter_context(RigEmulator(cfg, firmware_library(ports.firmware_lib)))
-            serial = emulator.arduino.slave_path
+            serial, confirm = emulator.arduino.slave_path, emulator.operator_go
         if serial is None:
             raise ValueError("a serial port is needed unless the rig is emulated")
         link = SerialLink(serial)

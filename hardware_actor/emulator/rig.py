@@ -21,6 +21,8 @@ from hardware_actor.emulator.arduino import EmulatedArduino
 from hardware_actor.emulator.delay import DelayedSender
 from hardware_actor.mocap.wire import MocapFrame, encode
 
+OPERATOR_HOLD_S = 0.3  # rig seconds between the emulated operator steadying the MAV and the episode
+
 
 def emulator_config(fields: dict[str, Any] | None = None) -> MavConfig:
     """The emulator's world: 100 Hz steps (one per mocap sample) and, by default, randomised parameters
@@ -50,7 +52,7 @@ class RigEmulator:
     Faults: ``pause_mocap`` (the Vicon stops streaming), ``freeze_mocap`` (it keeps streaming the last
     values with fresh stamps: a stuck tracker), ``arduino.cut`` (the serial cable is pulled).
     ``max_lag_s``: the most rig seconds the world has been behind its schedule (a CPU too slow for the
-    time scale shows here).
+    time scale shows here). :meth:`operator_go` stands in for the operator's hands before an episode.
     """
 
     def __init__(self, cfg: EmulatorConfig, firmware_lib: Path) -> None:
@@ -62,6 +64,7 @@ class RigEmulator:
         self.sim.reset(np.ones(1, bool), self.rng, hanging_start(self.sim, StringClimbGoal(), 1, self.rng))
         self.pause_mocap = threading.Event()
         self.freeze_mocap = threading.Event()
+        self._steady, self._steadied = threading.Event(), threading.Event()
         self.frames_sent = 0
         self.max_lag_s = 0.0
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -69,6 +72,25 @@ class RigEmulator:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="rig-emulator", daemon=True)
         self._thread.start()
+
+    def operator_go(self, timeout_s: float = 5.0) -> bool:
+        """What the operator does before confirming an episode (the motors idle): catch the MAV, hold it
+        until the wings stop, let it hang at rest on the string (same physics, no new parameter draw), and
+        go ``OPERATOR_HOLD_S`` later, once the
+        mocap's differenced rates have settled. Returns True once done (the ``confirm`` of
+        :class:`~hardware_actor.rig_env.RigEnv` on the emulator); False if the world did not answer."""
+        self._steadied.clear()
+        self._steady.set()
+        if not self._steadied.wait(timeout_s):
+            return False
+        self.clock.sleep(OPERATOR_HOLD_S)
+        return True
+
+    def _hang_still(self) -> None:
+        rows, s = np.ones(1, bool), self.sim.state
+        s.p[:, rows], s.q[:, rows] = self.sim.hanging_pose(np.zeros((2, 1)), rows)
+        s.v[:, rows], s.w[:, rows] = 0.0, 0.0
+        s.f[:, rows], s.delta_dot[:, rows] = 0.0, 0.0  # held until the idle wings stopped
 
     def close(self) -> None:
         """Stop the world and the Arduino."""
@@ -89,6 +111,10 @@ class RigEmulator:
         deadline = clock.now()
         seq, values = 0, ()
         while not self._stop.is_set():
+            if self._steady.is_set():
+                self._hang_still()
+                self._steady.clear()
+                self._steadied.set()
             ppm, _ = self.arduino.channels()
             self.sim.ppm[0] = ppm
             self.sim.step(np.zeros((1, 4)))  # the PPM is already absolute: a zero action keeps it

@@ -11,10 +11,12 @@ import pytest
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise, NoiseConfig
 from actors.policy import LocalPolicy
+from envs.mav.layout import QUAT, VEL
 from hardware_actor.actor import HardwareActor
 from hardware_actor.emulator.rig import RigEmulator
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.rig_env import RigEnv
+from hardware_actor.safety import tilt_rad
 from hardware_actor.serial_link import SerialLink
 from hardware_actor.spool import SpoolSender, TransitionSpool
 from learner.batch import PolicyWeights
@@ -77,3 +79,21 @@ def test_stopped_mocap_trips_within_100_ms_plus_one_period(
     assert info["safety"] == "stale_mocap"
     assert time.monotonic() - start <= 0.1 + env.period + 0.02  # 20 ms slack for this 2-core machine
     wait_until(lambda: emu.arduino.channels()[0] == IDLE, timeout=0.5)
+
+
+def test_the_emulated_operator_hangs_a_tumbling_mav_still_without_changing_its_physics(
+    emulated: tuple[RigEmulator, SerialLink, UdpMocapSource], wait_until
+) -> None:
+    emu, link, mocap = emulated
+    params = {k: np.copy(v) for k, v in vars(emu.sim.params).items() if isinstance(v, np.ndarray)}
+    for _ in range(10):  # one wing at full power, the other idle, servos hard over: it tumbles
+        link.send((1900, 1100, 1900, 1100))
+        time.sleep(0.05)
+    link.send(IDLE)
+    moving = lambda: np.abs(np.asarray(mocap.latest().frame.values)[VEL]).max() > 1.0  # noqa: E731
+    wait_until(moving, timeout=2.0)
+    assert emu.operator_go()
+    state = np.asarray(mocap.latest().frame.values)  # as RigEnv sees it when the episode starts
+    assert tilt_rad(state[QUAT]) < np.radians(15.0) and np.abs(state[VEL]).max() < 0.2  # mocap noise
+    for name, value in params.items():  # the same MAV: no new draw of its parameters
+        np.testing.assert_array_equal(getattr(emu.sim.params, name), value, err_msg=name)
