@@ -25,7 +25,7 @@ class RigConfig(BaseModel):
     )
     mocap_port: int = Field(9870, ge=1, le=65535, description="UDP port the actor listens on (localhost)")
     emulate: bool = Field(
-        False, description="run the RigEmulator in the rig actor's process (no hardware, no operator confirm)"
+        False, description="run the RigEmulator in the rig actor's process (its operator stand-in confirms)"
     )
     emulator_mav: dict[str, Any] = Field(
         default_factory=dict,

@@ -31,7 +31,7 @@ run:
   checkpoint_every_s: 60
 rig:
   emulate: true
-  auto_reset: false            # the emulator needs no operator; a real rig waits for confirm or stillness
+  auto_reset: false            # the emulator's operator stand-in steadies the MAV; a real rig waits for confirm or stillness
   spool_dir: runs/rig0/spool
   chunk_size: 16
   noise: {kind: gaussian, sigma: 0.1}

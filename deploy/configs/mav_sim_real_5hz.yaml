@@ -43,8 +43,8 @@ run:
 rig:
   emulate: true
   time_scale: 3.0                   # 15 real transitions a second instead of 5
-  auto_reset: false                 # the emulator needs no operator: each episode starts at once (the
-                                    # undamped emulated MAV swings a few cm, so it never looks "still")
+  auto_reset: false                 # the emulator's operator stand-in hangs the MAV still before each
+                                    # episode (stillness detection would wait on its slow pendulum swing)
   max_episode_steps: 150
   spool_dir: runs/rig0/spool        # set per arm: RUN_DIR/spool
   chunk_size: 16
