@@ -1,13 +1,7 @@
-# Ship obstacle avoidance (issue 7): only the range sensors and the ship's own motion are observed; no
-# goal. Generated channel, pier and random-segment layouts. 5 s control period, 120-step episodes (600 s):
-# an episode is passed when the ship lives all of it without contact. The sensor penalty is narrowed
-# (sigma 60 m, thesis 100 m) and contact made dearer (50) so that a narrow channel's walls never make an
-# early crash worth more than 600 s of sensor penalties (with sigma 100 m and penalty 10 it would be).
-# Sensor range 1500 m (default 500 m): with its 10 deg rudder the ship advances ~990 m before it has
-# turned 90 deg, so a wall first seen 500 m ahead cannot be avoided (the thesis also widened its range).
-# Twelve range sensors, one every 30 deg (bow rays from the bow, stern rays from the stern, the beam rays
-# from midships). With six (the thesis' four plus a bow pair at +-45 deg) the misses were pier fields met
-# at an angle and random segments that the rays saw late, between the rays.
+# Ship obstacle avoidance, fine-tuning (issue 7): ship_obstacle_avoidance_12rays.yaml started from that
+# run's best/ (`tether train --init-from CHECKPOINT`, empty replay, no random warm-up), with a third of
+# the learning rates and half the exploration noise, evaluated on the 300-layout validation suite every
+# 300 s (100 layouts cannot tell 94 % from 96 % apart). Everything else as the 12-ray config.
 env:
   id: tether/Ship-ObstacleAvoidance-v0
   kwargs:
@@ -31,14 +25,14 @@ env:
         - {name: back, x_m: -87.5, y_m: 0, angle_deg: 180.0}
       sigma_m: 60.0
       contact_penalty: 50.0
-eval_scenarios: deploy/policies/scenarios/ship_layouts_val100.json   # picks best/ (validation, seed 123)
+eval_scenarios: deploy/policies/scenarios/ship_layouts_val300.json   # picks best/ (validation, seed 123)
 agent:
   algo: td3
   actor_hidden: [256, 256]
   critic_hidden: [256, 256]
   critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
+  actor_lr: 1.0e-4
+  critic_lr: 1.0e-4
   tau: 0.005
   gamma: 0.99
   batch_size: 128
@@ -47,8 +41,8 @@ actors:
   num_actors: 2
   envs_per_actor: 16
   chunk_size: 64
-  warmup_steps: 3000
-  noise: {kind: gaussian, sigma: 0.2}
+  warmup_steps: 0
+  noise: {kind: gaussian, sigma: 0.1}
 replay:
   capacity: 300000
   min_size: 5000
@@ -59,8 +53,8 @@ learner:
 run:
   seed: 0
   max_env_steps: 2000000
-  eval_every_s: 120
-  eval_episodes: 20             # unused: eval_scenarios flies the 100 validation layouts
+  eval_every_s: 300
+  eval_episodes: 20             # unused: eval_scenarios flies the 300 validation layouts
   checkpoint_every_s: 120
   best_by: survival
   progress_bar: false
