@@ -5,7 +5,8 @@ it has flown, from the rig actor's ``SPOOL_DIR/episodes.jsonl``.
 
 Prints, per arm, the real transitions flown, the mean return of the last ``--window`` episodes, and the
 real transitions after which its running mean first reached the first arm's final return (the first arm
-is the reference: real-only). A run directory's rig spool is ``RUN_DIR/spool``.
+is the reference: real-only), and after which it stayed at or above it to the end (a first crossing can
+be one lucky stretch of episodes). A run directory's rig spool is ``RUN_DIR/spool``.
 """
 
 from __future__ import annotations
@@ -36,6 +37,13 @@ class ArmCurve:
         """Real transitions after which the running mean first reached ``target`` (None: never)."""
         hit = np.flatnonzero(self.running_mean(window) >= target)
         return int(self.real_steps[hit[0]]) if hit.size else None
+
+    def steps_to_hold(self, target: float, window: int) -> int | None:
+        """Real transitions after which the running mean stayed >= ``target`` (None: it ends below it)."""
+        below = np.flatnonzero(self.running_mean(window) < target)
+        if below.size and below[-1] == len(self.returns) - 1:
+            return None
+        return int(self.real_steps[below[-1] + 1]) if below.size else int(self.real_steps[0])
 
 
 def load_arm(name: str, run_dir: Path) -> ArmCurve:
@@ -84,12 +92,13 @@ def main() -> None:
     ref = arms[0]
     target = float(ref.running_mean(args.window)[-1])
     print(f"reference {ref.name}: final return {target:.1f} after {ref.real_steps[-1]} real transitions")
+    fewer = lambda n: "" if n is None else f" ({ref.real_steps[-1] / max(n, 1):.1f} x fewer)"  # noqa: E731
     for arm in arms:
-        reached = arm.steps_to_reach(target, args.window)
-        ratio = "" if reached is None else f" ({ref.real_steps[-1] / max(reached, 1):.1f} x fewer)"
+        reached, held = arm.steps_to_reach(target, args.window), arm.steps_to_hold(target, args.window)
         print(
             f"{arm.name}: {len(arm.returns)} episodes, {arm.real_steps[-1]} real transitions, final "
-            f"{arm.running_mean(args.window)[-1]:.1f}, reached {target:.1f} after {reached}{ratio}"
+            f"{arm.running_mean(args.window)[-1]:.1f}, reached {target:.1f} after {reached}{fewer(reached)}, "
+            f"held it from {held}{fewer(held)}"
         )
     plot(arms, args.out, args.window, args.title)
 

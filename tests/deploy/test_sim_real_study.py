@@ -23,6 +23,13 @@ def test_running_mean_and_the_real_transitions_to_reach_a_return(tmp_path: Path)
     np.testing.assert_allclose(arm.running_mean(2), [0.0, 5.0, 15.0, 25.0, 35.0])
     assert arm.steps_to_reach(15.0, window=2) == 450  # after the third episode
     assert arm.steps_to_reach(36.0, window=2) is None
+    assert arm.steps_to_hold(15.0, window=2) == 450 and arm.steps_to_hold(36.0, window=2) is None
+
+
+def test_a_lucky_stretch_reaches_a_return_but_does_not_hold_it(tmp_path: Path) -> None:
+    arm = load_arm("lucky", _log(tmp_path / "b", [0.0, 9.0, 0.0, 0.0, 5.0, 6.0]))
+    assert arm.steps_to_reach(5.0, window=1) == 300  # the second episode
+    assert arm.steps_to_hold(5.0, window=1) == 750  # from the fifth on
 
 
 def test_a_missing_or_empty_episode_log_names_the_file(tmp_path: Path) -> None:
