@@ -75,10 +75,10 @@ class RigEmulator:
 
     def operator_go(self, timeout_s: float = 5.0) -> bool:
         """What the operator does before confirming an episode (the motors idle): catch the MAV, hold it
-        until the wings stop, let it hang at rest on the string (same physics, no new parameter draw), and
-        go ``OPERATOR_HOLD_S`` later, once the
-        mocap's differenced rates have settled. Returns True once done (the ``confirm`` of
-        :class:`~hardware_actor.rig_env.RigEnv` on the emulator); False if the world did not answer."""
+        until the wings stop, let it hang at rest on the string (same physics, no new parameter draw),
+        and go ``OPERATOR_HOLD_S`` later, once the mocap's differenced rates have settled. Returns True
+        once done (the ``confirm`` of :class:`~hardware_actor.rig_env.RigEnv` on the emulator); False if
+        the world did not answer."""
         self._steadied.clear()
         self._steady.set()
         if not self._steadied.wait(timeout_s):
