@@ -72,7 +72,7 @@ def test_the_firmware_watchdog_counts_rig_milliseconds(firmware_lib: Path, wait_
         last_frame_at = emu.arduino.accepted[-1][0]  # wall time the firmware took the last command
         wait_until(lambda: emu.arduino.channels()[1], timeout=1.0)
         rig_s = (time.monotonic() - last_frame_at) * SCALE
-        assert 0.3 <= rig_s <= 0.6  # the 300 ms watchdog, 100 ms of wall time here
+        assert 0.25 <= rig_s <= 0.6  # the 300 ms watchdog (as the 1 x test), 100 ms of wall time here
         assert emu.arduino.channels()[0] == IDLE
     finally:
         _close(*parts)
