@@ -87,8 +87,11 @@ def _record(args: argparse.Namespace) -> int:
     from hardware_actor.demo import DEMO, ClimbScript, record_demos
     from hardware_actor.estop import EStop, default_stop_file
     from hardware_actor.rig_env import cli_confirm
-    from hardware_actor.session import RigPorts, open_rig
+    from hardware_actor.session import AUTO_RESET_ON_EMULATOR, RigPorts, open_rig
     from hardware_actor.spool import TransitionSpool
+
+    if args.emulate and args.auto_reset:
+        raise SystemExit(f"tether rig record --emulate --auto-reset: {AUTO_RESET_ON_EMULATOR}")
 
     ports = RigPorts(
         args.emulate, args.serial, args.mocap_port, firmware_lib=args.firmware_lib, time_scale=args.time_scale

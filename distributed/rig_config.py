@@ -9,6 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from actors.noise import NoiseConfig
 from envs.mav.config import MavConfig
 from hardware_actor.emulator.rig import emulator_config
+from hardware_actor.session import AUTO_RESET_ON_EMULATOR
 
 
 class RigConfig(BaseModel):
@@ -50,6 +51,8 @@ class RigConfig(BaseModel):
     def _emulate_udp(self) -> RigConfig:
         if self.emulate and self.mocap != "udp":
             raise ValueError("rig.emulate streams mocap over UDP: set rig.mocap to 'udp'")
+        if self.emulate and self.auto_reset:
+            raise ValueError(f"rig.{AUTO_RESET_ON_EMULATOR}")
         if self.emulator_mav and not self.emulate:
             raise ValueError("rig.emulator_mav sets the emulated MAV: it needs rig.emulate: true")
         if "control_hz" in self.emulator_mav:

@@ -150,7 +150,7 @@ class RigEnv(gym.Env):
             self._idle()
             self.clock.sleep(min(self.period, end - self.clock.now()))
         last = self.mocap.latest()
-        if first is None or last is None or last.frame.seq == first.frame.seq:
+        if first is None or last is None or last.received_at <= first.received_at:
             return
         waited = (last.received_at - first.received_at) * self.clock.time_scale
         rate = (last.frame.stamp - first.frame.stamp) / waited

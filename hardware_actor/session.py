@@ -15,6 +15,10 @@ from hardware_actor.rig_env import RigEnv, cli_confirm
 from hardware_actor.serial_link import SerialLink
 
 FIRMWARE_CACHE = Path.home() / ".cache" / "tether" / "firmware"
+AUTO_RESET_ON_EMULATOR = (
+    "auto_reset waits for the MAV to hang still, and the emulated MAV keeps swinging on its string; on the "
+    "emulator its operator stand-in starts each episode, so leave auto_reset off"
+)
 
 
 def firmware_library(path: Path | None = None) -> Path:
@@ -50,6 +54,8 @@ def open_rig(
 ) -> Iterator[OpenRig]:  # fmt: skip
     """Mocap source, serial link (and emulator) and a :class:`RigEnv` on them; all closed on exit. On the
     emulator its operator stand-in (:meth:`RigEmulator.operator_go`) replaces ``confirm``."""
+    if ports.emulate and auto_reset:
+        raise ValueError(AUTO_RESET_ON_EMULATOR)
     with ExitStack() as parts:
         mocap = parts.enter_context(UdpMocapSource(port=0 if ports.emulate else ports.mocap_port))
         emulator, serial = None, ports.serial

@@ -26,6 +26,7 @@ def test_the_emulated_mav_is_the_emulators_world_with_the_given_fields_over_it()
         ({"emulate": True, "emulator_mav": {"control_hz": 5.0}}, r"control_hz is the world rate"),
         ({"emulator_mav": {"airframe": {"k_bat": 0.8}}}, r"needs rig.emulate: true"),
         ({"emulate": True, "time_scale": 0.0}, r"time_scale"),
+        ({"emulate": True, "auto_reset": True}, r"rig.auto_reset waits for the MAV to hang still"),
     ],
 )
 def test_bad_rig_settings_are_refused_naming_the_field(fields: dict, message: str) -> None:

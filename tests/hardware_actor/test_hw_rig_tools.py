@@ -154,6 +154,13 @@ def test_emulator_delay_and_frozen_stream(firmware_lib: Path, wait_until) -> Non
         wait_until(lambda: mocap.latest().frame.values != first.frame.values, timeout=1.0)
 
 
+def test_auto_reset_on_the_emulator_is_refused_before_anything_opens(tmp_path: Path) -> None:
+    argv = ["rig", "record", "--emulate", "--auto-reset", "--out", str(tmp_path / "demos")]
+    with pytest.raises(SystemExit, match="emulated MAV keeps swinging"):
+        main(argv)
+    assert not (tmp_path / "demos").exists()  # nothing written
+
+
 def test_record_scripted_demos_on_the_emulator_and_load_them(
     firmware_lib: Path, tmp_path: Path, capsys
 ) -> None:
