@@ -3,20 +3,30 @@
 Scored with the same scenario runner as ``tether eval --scenarios`` (``actors.scenario_eval.run_scenarios``)
 under a shipped policy's env kwargs. Run ``python -m deploy.policies.ship_baselines CONFIG SCENARIOS``,
 e.g. ``deploy/configs/ship_docking.yaml deploy/policies/scenarios/ship_piers200.json``.
+``python -m deploy.policies.ship_baselines CHECKPOINT SCENARIOS --misses`` instead asks, for each
+scenario the checkpoint misses, which opening
+manoeuvres (a held rudder for a while, then the policy) pass it: a miss no manoeuvre passes may be one
+that no policy can pass.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+from actors.policy import LocalPolicy
 from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
+from deploy.evaluate_checkpoint import load_policy
 from envs.factory import make_vector_env
-from envs.ship.scenarios import load_scenarios
+from envs.ship.scenarios import Scenario, load_scenarios
+
+OPENING_RUDDERS = (-1.0, -0.5, 0.5, 1.0)
+OPENING_SECONDS = (30.0, 60.0, 120.0, 240.0, 600.0)
 
 
 class HoldRudder:
@@ -41,6 +51,49 @@ class SteerToTarget:
         return np.clip(self.gain * np.asarray(obs)[:, 3:4], -1.0, 1.0).astype(np.float32)
 
 
+class RudderThenPolicy:
+    """Row ``i`` holds ``rudders[i]`` for its first ``steps[i]`` steps, then follows ``policy``."""
+
+    def __init__(
+        self, rudders: NDArray[np.floating], steps: NDArray[np.integer], policy: LocalPolicy
+    ) -> None:
+        self.rudders = np.asarray(rudders, np.float32)[:, None]
+        self.steps = np.asarray(steps)
+        self.policy = policy
+        self.step = 0
+
+    def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
+        """One action per observation row (row order as given to the constructor)."""
+        action = self.policy.act(obs)
+        self.step += 1
+        return np.where((self.step <= self.steps)[:, None], self.rudders, action).astype(np.float32)
+
+
+def passing_openings(
+    env_id: str, env_kwargs: dict, policy: LocalPolicy, suite: list[Scenario]
+) -> dict[str, list[tuple[float, float]]]:
+    """For each scenario ``policy`` fails: the (rudder, seconds) openings after which it passes."""
+    results, _ = run_scenarios(env_id, env_kwargs, policy, suite)
+    missed = [s for s, r in zip(suite, results, strict=True) if not r.success]
+    probe = make_vector_env(env_id, 1, **env_kwargs)
+    period = probe.task.config.ship.control_period_s
+    probe.close()
+    openings = [(r, t) for r in OPENING_RUDDERS for t in OPENING_SECONDS]
+    tried = [(s, o) for s in missed for o in openings]
+    if not tried:
+        return {}
+    rudders = np.array([o[0] for _, o in tried])
+    steps = np.array([round(o[1] / period) for _, o in tried])
+    outcomes, _ = run_scenarios(
+        env_id, env_kwargs, RudderThenPolicy(rudders, steps, policy), [s for s, _ in tried]
+    )  # type: ignore[arg-type]
+    passing: dict[str, list[tuple[float, float]]] = {s.name: [] for s in missed}
+    for (scenario, opening), outcome in zip(tried, outcomes, strict=True):
+        if outcome.success:
+            passing[scenario.name].append(opening)
+    return passing
+
+
 def score(config: str, scenarios: str) -> dict[str, int]:
     """Successes of each reference policy on ``scenarios`` under ``config``'s env."""
     cfg = load_config(config)
@@ -61,10 +114,21 @@ def score(config: str, scenarios: str) -> dict[str, int]:
 def main() -> None:
     """Print the successes of every reference policy as JSON."""
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("config")
+    p.add_argument("source", help="a config (reference policies) or, with --misses, a checkpoint directory")
     p.add_argument("scenarios")
+    p.add_argument("--misses", action="store_true", help="which openings pass the checkpoint's misses")
     args = p.parse_args()
-    print(json.dumps(score(args.config, args.scenarios)))
+    if not args.misses:
+        print(json.dumps(score(args.source, args.scenarios)))
+        return
+    policy, cfg, name = load_policy(Path(args.source))
+    task = next(t for t in cfg.all_tasks() if t.task_name == name)
+    passing = passing_openings(task.env.id, task.env.kwargs, policy, load_scenarios(args.scenarios))
+    print(
+        json.dumps(
+            {"misses": len(passing), "passable": sum(bool(v) for v in passing.values()), "openings": passing}
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -1,0 +1,39 @@
+"""The ship reference policies and the opening-manoeuvre check of a policy's misses."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from deploy.policies.ship_baselines import HoldRudder, RudderThenPolicy, passing_openings
+from envs.ship.scenarios import Point, Scenario, Start
+
+OA = "tether/Ship-ObstacleAvoidance-v0"
+KWARGS = {"max_episode_steps": 120, "ship": {"control_period_s": 5.0}, "obstacles": {"range_m": 1500.0}}
+
+
+def _scenario(name: str, obstacles: list[tuple[float, float, float, float]]) -> Scenario:
+    return Scenario(
+        name=name, start=Start(x=0.0, y=0.0, psi=0.0), target=Point(x=3000.0, y=0.0), obstacles=obstacles
+    )
+
+
+def test_the_opening_rudder_is_held_for_each_rows_own_steps_then_the_policy_acts():
+    mixed = RudderThenPolicy(np.array([1.0, -0.5]), np.array([1, 2]), HoldRudder(0.25))
+    obs = np.zeros((2, 3))
+    assert mixed.act(obs)[:, 0].tolist() == [1.0, -0.5]
+    assert mixed.act(obs)[:, 0].tolist() == [0.25, -0.5]
+    assert mixed.act(obs)[:, 0].tolist() == [0.25, 0.25]
+
+
+def test_a_wall_dead_ahead_is_missed_straight_and_passed_after_a_held_turn():
+    # 4.2 km of travel in 600 s: straight ahead meets the 1.2 km wall 2.5 km north; circling stays short of it
+    wall = _scenario("wall", [(2500.0, -600.0, 2500.0, 600.0)])
+    open_sea = _scenario("open", [])
+    passing = passing_openings(OA, KWARGS, HoldRudder(0.0), [wall, open_sea])
+    assert list(passing) == ["wall"]  # the open sea is not a miss
+    assert (1.0, 600.0) in passing["wall"] and (-1.0, 600.0) in passing["wall"]
+    assert (0.5, 30.0) not in passing["wall"]  # 30 s of half rudder then straight still meets the wall
+
+
+def test_a_policy_without_misses_has_nothing_to_check():
+    assert passing_openings(OA, KWARGS, HoldRudder(0.0), [_scenario("open", [])]) == {}
