@@ -1,7 +1,7 @@
-# Ship obstacle avoidance, fine-tuning (issue 7): ship_obstacle_avoidance_12rays.yaml started from that
-# run's best/ (`tether train --init-from CHECKPOINT`, empty replay, no random warm-up), with a third of
-# the learning rates and half the exploration noise, evaluated on the 300-layout validation suite every
-# 300 s (100 layouts cannot tell 94 % from 96 % apart). Everything else as the 12-ray config.
+# Ship obstacle avoidance with 24 range sensors, one every 15 deg; otherwise as
+# ship_obstacle_avoidance_12rays.yaml (read its notes). With 12 rays the 1500 m rays are 400 m apart at
+# 780 m, so a 100-600 m random segment can lie between two rays until late; the 12-ray policy's misses
+# were such segments. best/ is picked on the 300-layout validation suite (every 4 min).
 env:
   id: tether/Ship-ObstacleAvoidance-v0
   kwargs:
@@ -12,16 +12,28 @@ env:
       range_m: 1500.0
       sensors:
         - {name: front, x_m: 87.5, y_m: 0, angle_deg: 0.0}
+        - {name: front_r15, x_m: 87.5, y_m: 0, angle_deg: 15.0}
+        - {name: front_l15, x_m: 87.5, y_m: 0, angle_deg: -15.0}
         - {name: front_r30, x_m: 87.5, y_m: 0, angle_deg: 30.0}
         - {name: front_l30, x_m: 87.5, y_m: 0, angle_deg: -30.0}
+        - {name: front_r45, x_m: 87.5, y_m: 0, angle_deg: 45.0}
+        - {name: front_l45, x_m: 87.5, y_m: 0, angle_deg: -45.0}
         - {name: front_r60, x_m: 87.5, y_m: 0, angle_deg: 60.0}
         - {name: front_l60, x_m: 87.5, y_m: 0, angle_deg: -60.0}
+        - {name: front_r75, x_m: 87.5, y_m: 0, angle_deg: 75.0}
+        - {name: front_l75, x_m: 87.5, y_m: 0, angle_deg: -75.0}
         - {name: right, x_m: 0, y_m: 12.7, angle_deg: 90.0}
         - {name: left, x_m: 0, y_m: -12.7, angle_deg: -90.0}
+        - {name: back_r105, x_m: -87.5, y_m: 0, angle_deg: 105.0}
+        - {name: back_l105, x_m: -87.5, y_m: 0, angle_deg: -105.0}
         - {name: back_r120, x_m: -87.5, y_m: 0, angle_deg: 120.0}
         - {name: back_l120, x_m: -87.5, y_m: 0, angle_deg: -120.0}
+        - {name: back_r135, x_m: -87.5, y_m: 0, angle_deg: 135.0}
+        - {name: back_l135, x_m: -87.5, y_m: 0, angle_deg: -135.0}
         - {name: back_r150, x_m: -87.5, y_m: 0, angle_deg: 150.0}
         - {name: back_l150, x_m: -87.5, y_m: 0, angle_deg: -150.0}
+        - {name: back_r165, x_m: -87.5, y_m: 0, angle_deg: 165.0}
+        - {name: back_l165, x_m: -87.5, y_m: 0, angle_deg: -165.0}
         - {name: back, x_m: -87.5, y_m: 0, angle_deg: 180.0}
       sigma_m: 60.0
       contact_penalty: 50.0
@@ -31,8 +43,8 @@ agent:
   actor_hidden: [256, 256]
   critic_hidden: [256, 256]
   critic_action_layer: 0
-  actor_lr: 1.0e-4
-  critic_lr: 1.0e-4
+  actor_lr: 3.0e-4
+  critic_lr: 3.0e-4
   tau: 0.005
   gamma: 0.99
   batch_size: 128
@@ -41,8 +53,8 @@ actors:
   num_actors: 2
   envs_per_actor: 16
   chunk_size: 64
-  warmup_steps: 0
-  noise: {kind: gaussian, sigma: 0.1}
+  warmup_steps: 3000
+  noise: {kind: gaussian, sigma: 0.2}
 replay:
   capacity: 300000
   min_size: 5000
@@ -53,7 +65,7 @@ learner:
 run:
   seed: 0
   max_env_steps: 2000000
-  eval_every_s: 300
+  eval_every_s: 240
   eval_episodes: 20             # unused: eval_scenarios flies the 300 validation layouts
   checkpoint_every_s: 120
   best_by: survival
