@@ -52,6 +52,12 @@ def rig_task(cfg: ExperimentConfig) -> TaskConfig:
     name = (cfg.rig.task if cfg.rig else None) or next(iter(tasks))
     if name not in tasks:
         raise ValueError(f"rig.task: no task {name!r} in this run (tasks: {sorted(tasks)})")
+    stack = tasks[name].env.kwargs.get("frame_stack", 1)
+    if stack != 1:
+        raise ValueError(
+            f"rig.task {name!r}: env.kwargs.frame_stack={stack}, but the rig observes one frame at a time,"
+            " so the policy it would fly does not fit the rig's observation"
+        )
     return tasks[name]
 
 

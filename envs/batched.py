@@ -25,6 +25,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
+from envs.frame_stack import FrameStack
+
 Info = dict[str, NDArray[Any]]
 
 
@@ -187,15 +189,22 @@ def register_task(env_id: str, make_task: Callable[..., BatchTask], *, max_episo
 
     ``make_task(num_envs, **kwargs)`` builds the task; ``gym.make(env_id, **kwargs)`` and
     ``gym.make_vec(env_id, num_envs, vectorization_mode="vector_entry_point", **kwargs)`` both work.
+    Both also take ``frame_stack`` and ``frame_spacing`` (:class:`envs.frame_stack.FrameStack`).
     """
 
+    def build(num_envs: int, frame_stack: int = 1, frame_spacing: int = 1, **kwargs: Any) -> BatchTask:
+        task = make_task(num_envs, **kwargs)
+        if frame_stack == 1 and frame_spacing == 1:
+            return task
+        return FrameStack(task, frames=frame_stack, spacing=frame_spacing)
+
     def single(max_episode_steps: int = max_episode_steps, **kwargs: Any) -> SingleEnv:
-        return SingleEnv(make_task(1, **kwargs), max_episode_steps=max_episode_steps)
+        return SingleEnv(build(1, **kwargs), max_episode_steps=max_episode_steps)
 
     def vector(
         num_envs: int = 1, max_episode_steps: int = max_episode_steps, **kwargs: Any
     ) -> BatchedVectorEnv:
-        return BatchedVectorEnv(make_task(num_envs, **kwargs), max_episode_steps=max_episode_steps)
+        return BatchedVectorEnv(build(num_envs, **kwargs), max_episode_steps=max_episode_steps)
 
     if env_id in gym.registry:
         return

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from distributed.config import ExperimentConfig
+from distributed.rig_actor import rig_task
 from distributed.rig_config import RigConfig, local_resources
 
 
@@ -32,3 +34,11 @@ def test_the_emulated_mav_is_the_emulators_world_with_the_given_fields_over_it()
 def test_bad_rig_settings_are_refused_naming_the_field(fields: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         RigConfig(**fields)
+
+
+def test_a_rig_task_that_stacks_frames_is_refused_before_any_flight() -> None:
+    fields = {"env": {"id": "tether/MAV-StringClimb-v0", "kwargs": {}}, "rig": {"emulate": True}}
+    assert rig_task(ExperimentConfig.model_validate(fields)).env.id == "tether/MAV-StringClimb-v0"
+    fields["env"]["kwargs"] = {"frame_stack": 2}
+    with pytest.raises(ValueError, match=r"frame_stack=2, but the rig observes one frame"):
+        rig_task(ExperimentConfig.model_validate(fields))

@@ -1,0 +1,69 @@
+"""``env.kwargs.frame_stack``: the last k observations, spacing steps apart, reset with each episode."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from envs.factory import make_vector_env
+
+SHIP = "tether/Ship-ObstacleAvoidance-v0"
+
+
+def _rollout(env: gym.vector.VectorEnv, steps: int, seed: int = 3) -> tuple[list[np.ndarray], list[dict]]:
+    obs, _ = env.reset(seed=seed)
+    seen, infos = [obs], []
+    rng = np.random.default_rng(0)
+    for _ in range(steps):
+        obs, _, _, _, info = env.step(rng.uniform(-1, 1, (env.num_envs, 1)))
+        seen.append(obs)
+        infos.append(info)
+    return seen, infos
+
+
+def test_the_stack_holds_the_inner_observations_newest_first_spacing_steps_apart():
+    plain = make_vector_env(SHIP, 4, max_episode_steps=50)
+    stacked = make_vector_env(SHIP, 4, max_episode_steps=50, frame_stack=3, frame_spacing=2)
+    d = plain.single_observation_space.shape[0]
+    assert stacked.single_observation_space.shape == (3 * d,)
+    assert np.array_equal(
+        stacked.single_observation_space.low, np.tile(plain.single_observation_space.low, 3)
+    )
+    inner, _ = _rollout(plain, 12)
+    outer, _ = _rollout(stacked, 12)
+    for t in range(12):
+        for k in range(3):
+            lagged = inner[max(t - 2 * k, 0)]  # before the episode's start: its first observation
+            assert np.array_equal(outer[t][:, k * d : (k + 1) * d], lagged), (t, k)
+    assert not np.array_equal(outer[12][:, :d], outer[12][:, d : 2 * d])  # the frames do differ
+
+
+def test_a_new_episode_starts_with_its_first_observation_in_every_frame():
+    stacked = make_vector_env(SHIP, 2, max_episode_steps=5, frame_stack=4)
+    d = stacked.task.task.single_observation_space.shape[0]
+    seen, infos = _rollout(stacked, 5)
+    assert infos[-1]["_final_obs"].all()  # the time limit ended both episodes at step 5
+    first = seen[-1].reshape(2, 4, d)
+    assert all(np.array_equal(first[:, k], first[:, 0]) for k in range(4))
+    final = infos[-1]["final_obs"].reshape(2, 4, d)  # the last stack of the old episode, not the new one
+    assert np.array_equal(final[:, 1], seen[-2].reshape(2, 4, d)[:, 0])
+    assert not np.array_equal(final[:, 0], first[:, 0])
+
+
+def test_the_inner_tasks_state_and_config_stay_reachable_and_the_single_env_stacks_too():
+    stacked = make_vector_env(SHIP, 2, frame_stack=2)
+    assert stacked.task.config.ship.control_period_s > 0 and stacked.task.x.shape[0] == 2
+    single = gym.make(SHIP, frame_stack=2)
+    obs, _ = single.reset(seed=0)
+    assert (
+        obs.shape
+        == single.observation_space.shape
+        == (2 * stacked.task.task.single_observation_space.shape[0],)
+    )
+
+
+@pytest.mark.parametrize("kwargs", [{"frame_stack": 0}, {"frame_stack": 2, "frame_spacing": 0}])
+def test_a_stack_below_one_is_refused_by_name(kwargs):
+    with pytest.raises(ValueError, match="frame_stack must be >= 1 and frame_spacing >= 1"):
+        make_vector_env(SHIP, 2, **kwargs)
