@@ -13,6 +13,7 @@ from actors.policy import LocalPolicy
 from actors.scenario_eval import as_eval_result, run_scenarios
 from distributed.config import TaskConfig
 from envs.factory import make_vector_env
+from envs.frame_stack import base_task
 from envs.ship.scenarios import Scenario, load_scenarios
 from envs.ship.tasks import ShipTask
 from learner.batch import PolicyWeights
@@ -31,7 +32,7 @@ def load_eval_scenarios(task: TaskConfig) -> list[Scenario] | None:
         raise ValueError(f"eval_scenarios: {path} holds no scenarios")
     env = make_vector_env(task.env.id, len(scenarios), **task.env.kwargs)
     try:
-        if not isinstance(getattr(env, "task", None), ShipTask):
+        if not isinstance(base_task(getattr(env, "task", None)), ShipTask):
             raise ValueError(f"eval_scenarios: {task.env.id} is not a ship env (scenarios are ship starts)")
         try:  # a scenario the task cannot fly (e.g. docks for a task without sensors) fails here
             env.reset(seed=0, options={"scenario": scenarios})

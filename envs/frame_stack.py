@@ -54,3 +54,10 @@ class FrameStack:
     def observe(self) -> NDArray[np.float32]:
         """``(N, frames * obs_dim)``: the newest observation first, then one every ``spacing`` steps back."""
         return self._history[:, :: self.spacing].reshape(self.num_envs, -1)
+
+
+def base_task(task: Any) -> Any:
+    """The task under any :class:`FrameStack` (the task itself if it stacks no frames)."""
+    while isinstance(task, FrameStack):
+        task = task.task
+    return task

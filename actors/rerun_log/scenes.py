@@ -6,6 +6,7 @@ from gymnasium.vector import VectorEnv
 
 from actors.rerun_log.generic_scene import GenericPainter
 from actors.rerun_log.painter import ScenePainter
+from envs.frame_stack import base_task
 
 
 def painter_for(env: VectorEnv, trail_points: int = 300) -> ScenePainter:
@@ -13,7 +14,7 @@ def painter_for(env: VectorEnv, trail_points: int = 300) -> ScenePainter:
     from envs.mav.tasks import MavTask
     from envs.ship.tasks import ShipTask
 
-    task = getattr(env.unwrapped, "task", None)
+    task = base_task(getattr(env.unwrapped, "task", None))
     if isinstance(task, MavTask):
         from actors.rerun_log.mav_scene import MavPainter
 

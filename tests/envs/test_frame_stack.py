@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -67,3 +69,27 @@ def test_the_inner_tasks_state_and_config_stay_reachable_and_the_single_env_stac
 def test_a_stack_below_one_is_refused_by_name(kwargs):
     with pytest.raises(ValueError, match="frame_stack must be >= 1 and frame_spacing >= 1"):
         make_vector_env(SHIP, 2, **kwargs)
+
+
+def test_scenario_evaluation_and_the_rerun_scene_see_the_ship_under_the_stack():
+    from actors.rerun_log.scenes import painter_for
+    from actors.rerun_log.ship_scene import ShipPainter
+    from actors.scenario_eval import run_scenarios
+    from deploy.policies.ship_baselines import HoldRudder
+    from distributed.config import TaskConfig
+    from distributed.evaluation import load_eval_scenarios
+    from envs.ship.scenarios import layout_scenarios
+
+    kwargs = {"max_episode_steps": 120, "ship": {"control_period_s": 5.0}, "frame_stack": 2}
+    suite = layout_scenarios(4, seed=5)
+    plain, _ = run_scenarios(
+        SHIP, {k: v for k, v in kwargs.items() if k != "frame_stack"}, HoldRudder(0.3), suite
+    )
+    stacked, _ = run_scenarios(SHIP, kwargs, HoldRudder(0.3), suite)
+    assert stacked == plain  # the same ship, the same layouts: only the observation differs
+    assert isinstance(painter_for(make_vector_env(SHIP, 2, **kwargs)), ShipPainter)
+    suite_file = Path(__file__).resolve().parents[2] / "deploy/policies/scenarios/ship_layouts_val100.json"
+    task = TaskConfig.model_validate(
+        {"env": {"id": SHIP, "kwargs": kwargs}, "eval_scenarios": str(suite_file)}
+    )
+    assert len(load_eval_scenarios(task)) == 100  # a stacked ship env is still a ship env
