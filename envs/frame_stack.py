@@ -21,8 +21,10 @@ class FrameStack:
     """``task`` with its observation replaced by its last ``frames`` observations, ``spacing`` steps apart."""
 
     def __init__(self, task: BatchTask, *, frames: int, spacing: int = 1) -> None:
-        if frames < 1 or spacing < 1:
-            raise ValueError(f"frame_stack must be >= 1 and frame_spacing >= 1, got {frames} and {spacing}")
+        if not all(isinstance(v, int) and v >= 1 for v in (frames, spacing)):
+            raise ValueError(
+                f"frame_stack and frame_spacing must be whole numbers >= 1, got {frames!r} and {spacing!r}"
+            )
         self.task, self.frames, self.spacing = task, frames, spacing
         self.num_envs = task.num_envs
         self.single_action_space = task.single_action_space

@@ -65,9 +65,12 @@ def test_the_inner_tasks_state_and_config_stay_reachable_and_the_single_env_stac
     )
 
 
-@pytest.mark.parametrize("kwargs", [{"frame_stack": 0}, {"frame_stack": 2, "frame_spacing": 0}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"frame_stack": 0}, {"frame_stack": 2, "frame_spacing": 0}, {"frame_stack": 2.5}],
+)
 def test_a_stack_below_one_is_refused_by_name(kwargs):
-    with pytest.raises(ValueError, match="frame_stack must be >= 1 and frame_spacing >= 1"):
+    with pytest.raises(ValueError, match="frame_stack and frame_spacing must be whole numbers >= 1"):
         make_vector_env(SHIP, 2, **kwargs)
 
 
