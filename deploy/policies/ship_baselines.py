@@ -4,9 +4,8 @@ Scored with the same scenario runner as ``tether eval --scenarios`` (``actors.sc
 under a shipped policy's env kwargs. Run ``python -m deploy.policies.ship_baselines CONFIG SCENARIOS``,
 e.g. ``deploy/configs/ship_docking.yaml deploy/policies/scenarios/ship_piers200.json``.
 ``python -m deploy.policies.ship_baselines CHECKPOINT SCENARIOS --misses`` instead asks, for each
-scenario the checkpoint misses, which opening
-manoeuvres (a held rudder for a while, then the policy) pass it: a miss no manoeuvre passes may be one
-that no policy can pass.
+scenario the checkpoint misses, which opening manoeuvres (a held rudder for a while, then the policy)
+pass it: a miss that no manoeuvre passes may be one that no policy can pass.
 """
 
 from __future__ import annotations

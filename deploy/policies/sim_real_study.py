@@ -92,7 +92,10 @@ def main() -> None:
     ref = arms[0]
     target = float(ref.running_mean(args.window)[-1])
     print(f"reference {ref.name}: final return {target:.1f} after {ref.real_steps[-1]} real transitions")
-    fewer = lambda n: "" if n is None else f" ({ref.real_steps[-1] / max(n, 1):.1f} x fewer)"  # noqa: E731
+
+    def fewer(n: int | None) -> str:
+        return "" if n is None else f" ({ref.real_steps[-1] / max(n, 1):.1f} x fewer)"
+
     for arm in arms:
         reached, held = arm.steps_to_reach(target, args.window), arm.steps_to_hold(target, args.window)
         print(
