@@ -6,7 +6,9 @@ it has flown, from the rig actor's ``SPOOL_DIR/episodes.jsonl``.
 Prints, per arm, the real transitions flown, the mean return of the last ``--window`` episodes, and the
 real transitions after which its running mean first reached the first arm's final return (the first arm
 is the reference: real-only), and after which it stayed at or above it to the end (a first crossing can
-be one lucky stretch of episodes). A run directory's rig spool is ``RUN_DIR/spool``.
+be one lucky stretch of episodes), and the learner updates per real transition (from the run's
+``metrics.jsonl``: arms are comparable only at similar ratios). A run directory's rig spool is
+``RUN_DIR/spool``.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ class ArmCurve:
     name: str
     real_steps: np.ndarray
     returns: np.ndarray
+    updates: int | None = None  # the learner's updates at the run's last metrics row (None: no metrics)
 
     def running_mean(self, window: int) -> np.ndarray:
         """Mean of the last ``window`` episode returns after each episode (fewer at the start)."""
@@ -55,7 +58,25 @@ def load_arm(name: str, run_dir: Path) -> ArmCurve:
         raise ValueError(f"{path}: cannot read the rig's episode log ({e})") from None
     if not rows:
         raise ValueError(f"{path}: no episode flown")
-    return ArmCurve(name, np.array([r["real_steps"] for r in rows]), np.array([r["reward"] for r in rows]))
+    return ArmCurve(
+        name,
+        np.array([r["real_steps"] for r in rows]),
+        np.array([r["reward"] for r in rows]),
+        final_updates(run_dir / "metrics.jsonl"),
+    )
+
+
+def final_updates(metrics: Path) -> int | None:
+    """The learner's update count in the last complete row of a run's ``metrics.jsonl`` (None: no such
+    file). A line still being written (no newline yet) is not a row."""
+    try:
+        lines = [line for line in metrics.read_text().split("\n")[:-1] if line.strip()]
+    except FileNotFoundError:
+        return None
+    try:
+        return int(json.loads(lines[-1])["updates"]) if lines else None
+    except (json.JSONDecodeError, KeyError, TypeError) as e:
+        raise ValueError(f"{metrics}: cannot read the last row's update count ({e})") from None
 
 
 def plot(arms: list[ArmCurve], out: Path, window: int, title: str) -> None:
@@ -96,12 +117,17 @@ def main() -> None:
     def fewer(n: int | None) -> str:
         return "" if n is None else f" ({ref.real_steps[-1] / max(n, 1):.1f} x fewer)"
 
+    def per_real(arm: ArmCurve) -> str:
+        if arm.updates is None:
+            return ""
+        return f"; {arm.updates} updates, {arm.updates / arm.real_steps[-1]:.1f} per real transition"
+
     for arm in arms:
         reached, held = arm.steps_to_reach(target, args.window), arm.steps_to_hold(target, args.window)
         print(
             f"{arm.name}: {len(arm.returns)} episodes, {arm.real_steps[-1]} real transitions, final "
             f"{arm.running_mean(args.window)[-1]:.1f}, reached {target:.1f} after {reached}{fewer(reached)}, "
-            f"held it from {held}{fewer(held)}"
+            f"held it from {held}{fewer(held)}{per_real(arm)}"
         )
     plot(arms, args.out, args.window, args.title)
 

@@ -32,6 +32,18 @@ def test_a_lucky_stretch_reaches_a_return_but_does_not_hold_it(tmp_path: Path) -
     assert arm.steps_to_hold(5.0, window=1) == 750  # from the fifth on
 
 
+def test_the_learner_updates_come_from_the_runs_last_metrics_row(tmp_path: Path) -> None:
+    run = _log(tmp_path / "c", [1.0, 2.0])
+    assert load_arm("no metrics", run).updates is None
+    (run / "metrics.jsonl").write_text('{"updates": 10}\n{"updates": 1200}\n')
+    assert load_arm("metrics", run).updates == 1200
+    (run / "metrics.jsonl").write_text('{"updates": 10}\n{"updates": 1200}\n{"upd')  # a row being written
+    assert load_arm("live", run).updates == 1200
+    (run / "metrics.jsonl").write_text('{"updates": 10}\n{"updat\n')
+    with pytest.raises(ValueError, match=r"metrics\.jsonl: cannot read the last row"):
+        load_arm("torn", run)
+
+
 def test_a_missing_or_empty_episode_log_names_the_file(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match=r"episodes\.jsonl: cannot read"):
         load_arm("x", tmp_path / "none")
