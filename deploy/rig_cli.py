@@ -48,6 +48,22 @@ def add_rig_commands(sub: Any) -> None:
     rec.add_argument("--firmware-lib", type=Path)
     rec.add_argument("--time-scale", type=float, default=1.0, help="emulator only: as rig emulate's")
     rec.set_defaults(func=_record)
+    fly = actions.add_parser("fly", help="fly a checkpoint's policy without noise; keep every transition")
+    fly.add_argument("--checkpoint", type=Path, required=True, help="a run checkpoint or best/ folder")
+    fly.add_argument("--task", help="task name in the checkpoint (default: its first)")
+    fly.add_argument("--out", type=Path, required=True, help="new folder: transitions.spool, episodes.jsonl")
+    fly.add_argument("--episodes", type=int, default=10)
+    fly.add_argument("--max-steps", type=int, help="steps per episode (default: the run's)")
+    fly.add_argument(
+        "--emulate", action="store_true", help="fly the emulator here (the run's rig.emulator_mav, if any)"
+    )
+    fly.add_argument("--serial", help="the Arduino's port (real rig)")
+    fly.add_argument("--mocap-port", type=int, default=9870)
+    fly.add_argument("--seed", type=int, default=0, help="emulator only: its world's seed")
+    fly.add_argument("--stop-file", type=Path, help="default: $TETHER_STOP_FILE or ~/.tether/STOP")
+    fly.add_argument("--firmware-lib", type=Path)
+    fly.add_argument("--time-scale", type=float, default=1.0, help="emulator only: as rig emulate's")
+    fly.set_defaults(func=_fly)
 
 
 def _emulate(args: argparse.Namespace) -> int:
@@ -84,7 +100,8 @@ def _stop(args: argparse.Namespace) -> int:
 
 
 def _record(args: argparse.Namespace) -> int:
-    from hardware_actor.demo import DEMO, ClimbScript, record_demos
+    from hardware_actor.actor import fly_to_spool
+    from hardware_actor.demo import DEMO, ClimbScript
     from hardware_actor.estop import EStop, default_stop_file
     from hardware_actor.rig_env import cli_confirm
     from hardware_actor.session import AUTO_RESET_ON_EMULATOR, RigPorts, open_rig
@@ -103,8 +120,33 @@ def _record(args: argparse.Namespace) -> int:
         max_episode_steps=args.max_steps,
     ) as rig:  # fmt: skip
         act = ClimbScript(rig.env.cfg.action.zeta_us)
-        reports = record_demos(rig.env, act, spool, args.episodes)
+        reports = fly_to_spool(rig.env, act, spool, args.episodes, source=DEMO)
     spool.close()
     steps = sum(r.steps for r in reports)
     print(f"recorded {len(reports)} episodes, {steps} demo transitions in {args.out}")
+    return 0
+
+
+def _fly(args: argparse.Namespace) -> int:
+    from deploy.rig_fly import fly_checkpoint
+    from hardware_actor.estop import EStop, default_stop_file
+    from hardware_actor.session import RigPorts
+    from learner.checkpoint import CheckpointError
+
+    for flag, value in (("--episodes", args.episodes), ("--max-steps", args.max_steps)):
+        if value is not None and value < 1:
+            raise SystemExit(f"tether rig fly: {flag} must be at least 1, got {value}")
+    ports = RigPorts(
+        args.emulate, args.serial, args.mocap_port, seed=args.seed, firmware_lib=args.firmware_lib,
+        time_scale=args.time_scale,
+    )  # fmt: skip
+    estop = EStop(args.stop_file or default_stop_file())
+    try:
+        with estop.on_sigint():
+            fly_checkpoint(
+                args.checkpoint, args.out, args.episodes, ports, estop, task=args.task,
+                max_episode_steps=args.max_steps,
+            )  # fmt: skip
+    except (CheckpointError, FileExistsError, ValueError) as e:
+        raise SystemExit(f"tether rig fly: {e}") from None
     return 0

@@ -4,13 +4,13 @@ driver's handle on it.
 Episodes fly in a thread of the actor process, so ``status``/``confirm``/``stop`` are answered meanwhile.
 Transitions go through the local spool to one replay shard with their idempotency key (exactly once);
 weights are pulled between episodes with a deadline on every remote call. Every episode's report is
-appended to ``SPOOL_DIR/episodes.jsonl`` on the rig machine (the rig's learning curve, kept with its data).
+appended to ``SPOOL_DIR/episodes.jsonl`` on the rig machine (the rig's learning curve, kept with its data;
+a resumed run counts its episodes and real transitions on from the log).
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
 import logging
 import tempfile
 import threading
@@ -30,11 +30,12 @@ from actors.policy import LocalPolicy
 from actors.rerun_log.config import RerunConfig
 from actors.rerun_log.rig_scene import rig_logger
 from distributed.config import ExperimentConfig, TaskConfig
-from distributed.rig_config import RigConfig
+from distributed.rig_config import RigConfig, check_single_frame
 from envs.mav.config import MavConfig
 from hardware_actor.actor import EpisodeReport, HardwareActor
 from hardware_actor.clock import RigClock
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.episode_log import EpisodeLog
 from hardware_actor.firmware.host import build
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.rig_env import RigEnv, RigStopped
@@ -52,12 +53,7 @@ def rig_task(cfg: ExperimentConfig) -> TaskConfig:
     name = (cfg.rig.task if cfg.rig else None) or next(iter(tasks))
     if name not in tasks:
         raise ValueError(f"rig.task: no task {name!r} in this run (tasks: {sorted(tasks)})")
-    stack = tasks[name].env.kwargs.get("frame_stack", 1)
-    if stack != 1:
-        raise ValueError(
-            f"rig.task {name!r}: env.kwargs.frame_stack={stack}, but the rig observes one frame at a time,"
-            " so the policy it would fly does not fit the rig's observation"
-        )
+    check_single_frame(name, tasks[name].env.kwargs)
     return tasks[name]
 
 
@@ -96,13 +92,14 @@ class RigActor:
         parts.callback(link.close)
         mav = MavConfig.model_validate(task.env.kwargs.get("config") or {})
         env = RigEnv(
-            task.env.id, link, mocap, config=mav, confirm=self._confirmed,
+            task.env.id, link, mocap, config=mav, goal=task.env.kwargs.get("goal"), confirm=self._confirmed,
             auto_reset=rig.auto_reset, estop=self._stop.is_set, max_episode_steps=rig.max_episode_steps,
             clock=RigClock(rig.time_scale),
         )  # fmt: skip
         spool = TransitionSpool(Path(rig.spool_dir), rig.actor_id)
         parts.callback(spool.close)
-        self._episode_log = parts.enter_context((Path(rig.spool_dir) / "episodes.jsonl").open("a"))
+        self._episode_log = parts.enter_context(EpisodeLog(Path(rig.spool_dir) / "episodes.jsonl"))
+        self.episodes, self.steps = self._episode_log.episodes, self._episode_log.steps  # a resumed run
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
         logger = None if rerun_cfg is None else rig_logger(rerun_cfg, rig.actor_id, mav, env.goal)
         hw = HardwareActor(
@@ -159,9 +156,7 @@ class RigActor:
                     self.last = report
                     if report.safety is not None:
                         self.trips[report.safety] += 1
-                    line = {"t": time.time(), "episode": self.episodes, "real_steps": self.steps}
-                self._episode_log.write(json.dumps({**line, **asdict(report)}) + "\n")
-                self._episode_log.flush()
+                self._episode_log.append(report)
         except RigStopped:
             pass
         except Exception as exc:  # reported by status; a human decides when to fly again

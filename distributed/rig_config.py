@@ -12,6 +12,17 @@ from hardware_actor.emulator.rig import emulator_config
 from hardware_actor.session import AUTO_RESET_ON_EMULATOR
 
 
+def check_single_frame(task_name: str, env_kwargs: dict[str, Any]) -> None:
+    """Raise ``ValueError`` if the task's env stacks frames: the rig observes one frame at a time, so a
+    policy trained on a stack does not fit the rig's observation."""
+    stack = env_kwargs.get("frame_stack", 1)
+    if stack != 1:
+        raise ValueError(
+            f"task {task_name!r}: env.kwargs.frame_stack={stack}, but the rig observes one frame at a time,"
+            " so the policy it would fly does not fit the rig's observation"
+        )
+
+
 class RigConfig(BaseModel):
     """One real MAV flying for one task. Paths and ports are on the machine that offers ``rig: 1``."""
 
@@ -34,7 +45,9 @@ class RigConfig(BaseModel):
         "e.g. {airframe: {k_bat: 0.8}, randomisation: {enabled: false}}); its control_hz stays 100",
     )
     auto_reset: bool = Field(False, description="start episodes when the MAV hangs still, not on confirm")
-    max_episodes: int | None = Field(None, ge=1)
+    max_episodes: int | None = Field(
+        None, ge=1, description="stop flying after this many episodes in spool_dir's log (a resume counts on)"
+    )
     max_episode_steps: int | None = Field(None, ge=1, description="None = the task's own limit")
     spool_dir: str = Field("runs/rig0/spool", description="durable spool of real transitions")
     chunk_size: int = Field(16, ge=1, description="transitions per insert call")

@@ -18,7 +18,7 @@ import numpy as np
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
-from hardware_actor.rig_env import RigEnv
+from hardware_actor.rig_env import RigEnv, RigStopped
 from hardware_actor.spool import SpoolSender, TransitionSpool
 from learner.batch import PolicyWeights, TransitionBatch
 
@@ -74,6 +74,35 @@ def fly_episode(
         max_overrun = max(max_overrun, info["overrun_s"])
     store(chunker.flush())
     return EpisodeReport(steps, total, terminated, info.get("safety"), max_overrun, version)
+
+
+def fly_to_spool(
+    env: RigEnv, act: Act, spool: TransitionSpool, episodes: int, *, source: str, gamma: float = 0.99,
+    n_step: int = 1, chunk_size: int = 32, on_episode: Callable[[EpisodeReport], None] | None = None,
+) -> list[EpisodeReport]:  # fmt: skip
+    """Fly ``episodes`` episodes with ``act`` and append every transition to ``spool`` as ``source``
+    (flown data is never thrown away); ``on_episode`` gets each report as its episode ends.
+
+    An e-stop while waiting for the next episode ends the flight early (what was flown is kept)."""
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    chunker = TransitionChunker(
+        1, obs_dim, act_dim, gamma=gamma, n_step=n_step, chunk_size=chunk_size, source=source,
+        actor_id=spool.actor_id,
+    )  # fmt: skip
+
+    def store(batches: list[TransitionBatch]) -> None:
+        for batch in batches:
+            spool.append(batch)
+
+    reports = []
+    for _ in range(episodes):
+        try:
+            reports.append(fly_episode(env, act, chunker, store, version=0))
+        except RigStopped:
+            break
+        if on_episode is not None:
+            on_episode(reports[-1])
+    return reports
 
 
 class HardwareActor:

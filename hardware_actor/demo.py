@@ -12,10 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from actors.chunker import TransitionChunker
 from envs.mav.layout import PPM, VEL
-from hardware_actor.actor import Act, EpisodeReport, fly_episode
-from hardware_actor.rig_env import RigEnv, RigStopped
 from hardware_actor.spool import TransitionSpool
 from learner.batch import TransitionBatch
 
@@ -37,32 +34,6 @@ class ClimbScript:
         action[:2] = self.gain * (self.vz_target_m_s - obs_raw[VEL][2])
         action[2:] = (self.centre_us - obs_raw[PPM][2:]) / self.zeta_us
         return np.clip(action, -1.0, 1.0)
-
-
-def record_demos(
-    env: RigEnv, act: Act, spool: TransitionSpool, episodes: int, *, gamma: float = 0.99, n_step: int = 1,
-    chunk_size: int = 32,
-) -> list[EpisodeReport]:  # fmt: skip
-    """Fly ``episodes`` episodes with ``act`` and append them to ``spool`` as demo batches.
-
-    An e-stop while waiting for the next episode ends the recording early (what was flown is kept)."""
-    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
-    chunker = TransitionChunker(
-        1, obs_dim, act_dim, gamma=gamma, n_step=n_step, chunk_size=chunk_size, source=DEMO,
-        actor_id=spool.actor_id,
-    )  # fmt: skip
-
-    def store(batches: list[TransitionBatch]) -> None:
-        for batch in batches:
-            spool.append(batch)
-
-    reports = []
-    for _ in range(episodes):
-        try:
-            reports.append(fly_episode(env, act, chunker, store, version=0))
-        except RigStopped:
-            break
-    return reports
 
 
 def load_demos(folder: Path) -> Iterator[TransitionBatch]:

@@ -50,6 +50,7 @@ class RigClockMismatch(RuntimeError):
 
 class RigEnv(gym.Env):
     """One real MAV. ``confirm`` gates each episode unless ``auto_reset`` (wait until it hangs still).
+    ``config`` and ``goal`` (a goal config or its fields, as the sim task's ``goal=``) are the task's.
 
     ``fences`` overrides the geofence (``()``: none); by default it is ``limits.fences`` if any were given,
     else the task's own geometry widened by a slack (:func:`hardware_actor.fences.task_fences`).
@@ -64,7 +65,7 @@ class RigEnv(gym.Env):
         mocap: UdpMocapSource,
         *,
         config: MavConfig | None = None,
-        goal: GoalConfig | None = None,
+        goal: GoalConfig | dict[str, Any] | None = None,
         limits: SafetyLimits | None = None,
         fences: tuple[Fence, ...] | None = None,
         confirm: Callable[[], bool] = cli_confirm,
@@ -76,7 +77,7 @@ class RigEnv(gym.Env):
         goal_name, default_steps = ENV_IDS[env_id]
         self.cfg = config or MavConfig()
         self.spec_goal = GOALS[goal_name]
-        self.goal = goal or self.spec_goal.config()
+        self.goal = goal if isinstance(goal, GoalConfig) else self.spec_goal.config.model_validate(goal or {})
         self.cast = PpmCast(self.cfg.action)
         self.normaliser = ObservationNormaliser(self.cfg)
         clip = self.normaliser.clip

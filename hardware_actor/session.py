@@ -6,9 +6,12 @@ from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
+from envs.mav.config import MavConfig
+from envs.mav.goals import GoalConfig
 from hardware_actor.clock import RigClock
-from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator, emulator_config
 from hardware_actor.firmware.host import build
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.rig_env import RigEnv, cli_confirm
@@ -28,8 +31,9 @@ def firmware_library(path: Path | None = None) -> Path:
 
 @dataclass(frozen=True)
 class RigPorts:
-    """Where the rig is: ``emulate`` runs an emulator in this process; else ``serial`` and ``mocap_port``.
-    ``time_scale`` > 1 only against an emulator on that scale (:mod:`hardware_actor.clock`)."""
+    """Where the rig is: ``emulate`` runs an emulator in this process (of ``emulated_mav``, default: the
+    emulator's own MAV); else ``serial`` and ``mocap_port``. ``time_scale`` > 1 only against an emulator on
+    that scale (:mod:`hardware_actor.clock`)."""
 
     emulate: bool = False
     serial: str | None = None
@@ -37,6 +41,7 @@ class RigPorts:
     seed: int = 0
     firmware_lib: Path | None = None
     time_scale: float = 1.0
+    emulated_mav: MavConfig | None = None
 
 
 @dataclass
@@ -50,17 +55,20 @@ class OpenRig:
 @contextmanager
 def open_rig(
     ports: RigPorts, env_id: str, estop: Callable[[], bool], *, confirm: Callable[[], bool] = cli_confirm,
-    auto_reset: bool = False, max_episode_steps: int | None = None,
+    auto_reset: bool = False, max_episode_steps: int | None = None, config: MavConfig | None = None,
+    goal: GoalConfig | dict[str, Any] | None = None,
 ) -> Iterator[OpenRig]:  # fmt: skip
-    """Mocap source, serial link (and emulator) and a :class:`RigEnv` on them; all closed on exit. On the
-    emulator its operator stand-in (:meth:`RigEmulator.operator_go`) replaces ``confirm``."""
+    """Mocap source, serial link (and emulator) and a :class:`RigEnv` (of the task's ``config`` and
+    ``goal``) on them; all closed on exit. On the emulator its operator stand-in
+    (:meth:`RigEmulator.operator_go`) replaces ``confirm``."""
     if ports.emulate and auto_reset:
         raise ValueError(AUTO_RESET_ON_EMULATOR)
     with ExitStack() as parts:
         mocap = parts.enter_context(UdpMocapSource(port=0 if ports.emulate else ports.mocap_port))
         emulator, serial = None, ports.serial
         if ports.emulate:
-            cfg = EmulatorConfig(mocap.address, seed=ports.seed, time_scale=ports.time_scale)
+            mav = ports.emulated_mav or emulator_config()
+            cfg = EmulatorConfig(mocap.address, mav, seed=ports.seed, time_scale=ports.time_scale)
             emulator = parts.enter_context(RigEmulator(cfg, firmware_library(ports.firmware_lib)))
             serial, confirm = emulator.arduino.slave_path, emulator.operator_go
         if serial is None:
@@ -68,8 +76,8 @@ def open_rig(
         link = SerialLink(serial)
         parts.callback(link.close)
         env = RigEnv(
-            env_id, link, mocap, confirm=confirm, auto_reset=auto_reset, estop=estop,
-            max_episode_steps=max_episode_steps, clock=RigClock(ports.time_scale),
+            env_id, link, mocap, config=config, goal=goal, confirm=confirm, auto_reset=auto_reset,
+            estop=estop, max_episode_steps=max_episode_steps, clock=RigClock(ports.time_scale),
         )  # fmt: skip
         parts.callback(env.close)
         yield OpenRig(env, emulator)
