@@ -27,11 +27,13 @@ actors:
 replay:
   capacity: 1000000
   min_size: 2000
-  samples_per_insert: 1024          # up to 4 updates per transition: real-only is not starved of updates
+  samples_per_insert: 1024          # up to 4 updates per inserted row (learner.updates_per_env_step binds first)
   samples_per_insert_buffer: 50000
   source_fractions: {sim: 0.5, real: 0.5}
 learner:
   publish_every: 50
+  updates_per_env_step: 1.0         # a mix's sim steps count, so a mix gets ~4 updates per real transition and
+                                    # real-only 1; the study ran real-only at 1 and at 4 (--set ...=4)
 run:
   seed: 0
   max_env_steps: 5000000
