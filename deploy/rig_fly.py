@@ -71,10 +71,10 @@ def fly_checkpoint(
     """Fly ``episodes`` noise-free episodes of ``checkpoint``'s policy and keep them in ``out``;
     ``max_episode_steps`` shortens them (a first short test flight), default the plan's.
 
-    Refuses (``FileExistsError``) an ``out`` that already holds a flight, so two policies' episodes never
-    share one log."""
+    Refuses (``FileExistsError``) an ``out`` that already holds a flown episode, so two policies' episodes
+    never share one log (an empty log, from a flight stopped before its first episode, is reused)."""
     log_path = out / "episodes.jsonl"
-    if log_path.exists():
+    if log_path.exists() and log_path.stat().st_size > 0:
         raise FileExistsError(f"{out} already holds a flight ({log_path.name}): give a new folder")
     policy, cfg, name = load_policy(checkpoint, task)
     plan = flight_plan(cfg, name)

@@ -95,8 +95,10 @@ def test_fly_refuses_a_ship_checkpoint_and_a_bad_count_by_name(tmp_path: Path) -
         tmp_path / "ship", {"env": {"id": "tether/Ship-PathPlanning-v0"}, "agent": MAV_RUN["agent"]}
     )
     argv = ["rig", "fly", "--checkpoint", str(ckpt), "--out", str(tmp_path / "f"), "--emulate"]
+    (tmp_path / "f").mkdir()
+    (tmp_path / "f" / "episodes.jsonl").touch()  # a flight stopped before its first episode: reusable
     with pytest.raises(SystemExit, match="only the MAV tasks"):
         main(argv)
     with pytest.raises(SystemExit, match="--episodes must be at least 1, got 0"):
         main([*argv, "--episodes", "0"])
-    assert not (tmp_path / "f" / "episodes.jsonl").exists()
+    assert (tmp_path / "f" / "episodes.jsonl").read_text() == ""  # nothing written
