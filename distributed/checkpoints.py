@@ -2,11 +2,35 @@
 
 from __future__ import annotations
 
+import copy
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from learner.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 from learner.ddpg import DDPGLearner
+
+
+@dataclass(frozen=True)
+class LearnerSnapshot:
+    """Every task's learner state, deep-copied, and the run's counters at one moment: what a checkpoint
+    writes. ``best/`` writes the one taken when its evaluation started, so it holds the weights it scored."""
+
+    states: dict[str, dict[str, Any]]
+    env_steps: int
+    updates: int
+    elapsed_s: float
+
+
+def snapshot_learners(
+    learners: dict[str, DDPGLearner], env_steps: int, updates: int, elapsed_s: float
+) -> LearnerSnapshot:
+    """A :class:`LearnerSnapshot` of ``learners``; ``FloatingPointError`` if one has diverged (a diverged
+    learner is never written over a good checkpoint)."""
+    for learner in learners.values():
+        learner.check_finite()
+    states = {name: copy.deepcopy(learner.state_dict()) for name, learner in learners.items()}
+    return LearnerSnapshot(states, env_steps, updates, elapsed_s)
 
 
 def save_run_checkpoint(directory: Path, learners: dict[str, dict[str, Any]], meta: dict[str, Any]) -> None:

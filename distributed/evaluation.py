@@ -18,6 +18,8 @@ from envs.ship.scenarios import Scenario, load_scenarios
 from envs.ship.tasks import ShipTask
 from learner.batch import PolicyWeights
 
+EVAL_SEED_OFFSET = 12345  # a run's evaluation episodes are seeded run.seed + this: apart from its actors'
+
 
 def load_eval_scenarios(task: TaskConfig) -> list[Scenario] | None:
     """``task.eval_scenarios`` read and checked against the task's env (``None`` when it is unset)."""

@@ -12,7 +12,6 @@ import math
 import signal
 import threading
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -21,12 +20,18 @@ import torch
 
 from actors.evaluate import EvalResult
 from actors.rerun_log.viewer import how_to_open, resolve
-from distributed.checkpoints import init_learners, load_run_checkpoint, save_run_checkpoint
+from distributed.checkpoints import (
+    LearnerSnapshot,
+    init_learners,
+    load_run_checkpoint,
+    save_run_checkpoint,
+    snapshot_learners,
+)
 from distributed.cluster import start_ray
-from distributed.config import ExperimentConfig, TaskConfig
+from distributed.config import ExperimentConfig
 from distributed.demos import read_demos
-from distributed.env_spec import EnvSpec, env_spec
-from distributed.evaluation import evaluate_remote, load_eval_scenarios, selection_key
+from distributed.env_spec import env_spec
+from distributed.evaluation import EVAL_SEED_OFFSET, evaluate_remote, load_eval_scenarios, selection_key
 from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.rig_actor import RigHandle
@@ -34,35 +39,14 @@ from distributed.rig_config import local_resources
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
+from distributed.task_state import TaskState
 from distributed.weights import WeightStore, publish
-from envs.ship.scenarios import Scenario
-from learner.batch import TransitionBatch
 from learner.ddpg import DDPGLearner
 
 log = logging.getLogger(__name__)
 RemoteShard = ray.remote(ReplayShard)
 REMOTE_ERRORS = (ray.exceptions.RayError, ray.exceptions.GetTimeoutError)
 RemoteWeightStore = ray.remote(WeightStore)
-
-
-@dataclass
-class _Task:
-    cfg: TaskConfig
-    name: str
-    learner: DDPGLearner
-    spec: EnvSpec
-    actors: list[Any] = field(default_factory=list)
-    runs: dict[int, Any] = field(default_factory=dict)
-    eval_ref: Any = None
-    eval_return: float | None = None
-    eval_success: float | None = None
-    eval_survival: float | None = None
-    best_return: float = -math.inf
-    best_key: tuple[float, ...] = (-math.inf,)
-    restarts: int = 0
-    demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)
-    scenarios: list[Scenario] | None = None  # what evaluation flies instead of seeded episodes
-    cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin
 
 
 class Trainer:
@@ -77,14 +61,14 @@ class Trainer:
             raise ValueError("--resume and --init-from exclude each other: resume continues a run")
         self.cfg, self.run_dir = cfg, Path(run_dir)
         torch.set_num_threads(cfg.learner.torch_threads)
-        self.tasks: dict[str, _Task] = {}
+        self.tasks: dict[str, TaskState] = {}
         for i, tc in enumerate(cfg.all_tasks()):
             spec = env_spec(tc)
             if cfg.run.best_by == "success" and not spec.reports_success:
                 raise ValueError(f"run.best_by: success, but {tc.env.id} reports no info['success']")
             learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
             demos, scenarios = read_demos(tc.demos, spec), load_eval_scenarios(tc)
-            self.tasks[tc.task_name] = _Task(
+            self.tasks[tc.task_name] = TaskState(
                 tc, tc.task_name, learner, spec, demos=demos, scenarios=scenarios
             )
         if init_from is not None:
@@ -100,7 +84,7 @@ class Trainer:
         self.stop_event = threading.Event()
         self.diverged = False
 
-    def _store_demos(self, task: _Task) -> None:
+    def _store_demos(self, task: TaskState) -> None:
         if not task.demos:
             return
         timeout = self.cfg.run.call_timeout_s
@@ -159,7 +143,7 @@ class Trainer:
                 task.runs[i] = task.actors[i].run.remote()
         self.rig = RigHandle.launch(self.cfg, self.shards[0], self.store, self.rerun_cfg)  # None: no rig
 
-    def _make_actor(self, task: _Task, i: int) -> Any:
+    def _make_actor(self, task: TaskState, i: int) -> Any:
         seed = self.cfg.run.seed * 10_007 + 97 * i + 7919 * task.restarts + int(self.elapsed_before)
         return RemoteSimActor.options(
             num_cpus=task.cfg.actors.cpus_per_actor, max_restarts=-1, max_task_retries=0, max_concurrency=4
@@ -172,10 +156,10 @@ class Trainer:
             self.rerun_cfg,
         )
 
-    def _publish(self, task: _Task) -> None:
+    def _publish(self, task: TaskState) -> None:
         publish(self.store, task.name, task.learner.publish(), self.cfg.run.call_timeout_s)
 
-    def _supervise(self, task: _Task) -> None:
+    def _supervise(self, task: TaskState) -> None:
         """Restart actors whose loop ended with an error (env exception, killed process)."""
         if not task.runs:
             return
@@ -202,13 +186,13 @@ class Trainer:
         """Env steps: the replay's count, topped up to the checkpoint's (no log, a lost ``pruned.json``)."""
         return self.steps_offset + int(sum(self.replay.inserted.values()))
 
-    def _under_update_cap(self, task: _Task) -> bool:
+    def _under_update_cap(self, task: TaskState) -> bool:
         """``learner.updates_per_env_step`` per task, both counted from this process's start."""
         cap = self.cfg.learner.updates_per_env_step
         updates, env_steps = task.learner.updates, self.replay.inserted.get(task.name, 0)
         return cap is None or updates - task.cap_base[0] < cap * (env_steps - task.cap_base[1])
 
-    def _learn(self, task: _Task, env_steps: int) -> bool:
+    def _learn(self, task: TaskState, env_steps: int) -> bool:
         """One update for ``task`` if replay allows it; returns whether an update happened."""
         try:
             batch = self.replay.next_batch(task.name, task.cfg.agent.batch_size)
@@ -228,7 +212,7 @@ class Trainer:
             self.last_losses[task.name]["actor_loss"] = result.actor_loss
         return True
 
-    def _evaluate(self, task: _Task, now: float) -> None:
+    def _evaluate(self, task: TaskState, now: float) -> None:
         if task.eval_ref is not None:
             ready, _ = ray.wait([task.eval_ref], timeout=0)
             if not ready:
@@ -239,35 +223,44 @@ class Trainer:
                 log.warning("evaluation of %s failed: %s", task.name, e)
                 task.eval_ref = None
                 return
-            task.eval_ref = None
+            task.eval_ref, evaluated, task.eval_snapshot = None, task.eval_snapshot, None
             task.eval_return = result.mean_return
             task.eval_success, task.eval_survival = result.success_rate, result.survival_rate
             key = selection_key(result, self.cfg.run.best_by)
-            if key > task.best_key:
+            if key > task.best_key and evaluated is not None:  # best/: the weights that were scored
                 task.best_key, task.best_return = key, result.mean_return
-                self._checkpoint(self.run_dir / "best", now)
+                self._checkpoint(self.run_dir / "best", evaluated)
         elif now - self.last_eval.get(task.name, -math.inf) >= self.cfg.run.eval_every_s:
             self.last_eval[task.name] = now
+            task.eval_snapshot = self._snapshot_learners(now)  # what best/ keeps if this result wins
             weights = ray.put(task.learner.policy_weights())
             task.eval_ref = evaluate_remote.remote(
-                task.cfg, weights, self.cfg.run.eval_episodes, self.cfg.run.seed + 12345, task.scenarios
+                task.cfg,
+                weights,
+                self.cfg.run.eval_episodes,
+                self.cfg.run.seed + EVAL_SEED_OFFSET,
+                task.scenarios,
             )
 
-    def _checkpoint(self, directory: Path, now: float) -> None:
-        for task in self.tasks.values():
-            task.learner.check_finite()  # never write a diverged learner over a good checkpoint
+    def _snapshot_learners(self, now: float) -> LearnerSnapshot:
+        learners = {n: t.learner for n, t in self.tasks.items()}
+        return snapshot_learners(
+            learners, self._env_steps(), self.updates, self.elapsed_before + now - self.t0
+        )
+
+    def _checkpoint(self, directory: Path, snap: LearnerSnapshot) -> None:
         meta = {
             "config": self.cfg.model_dump(mode="json"),
-            "updates": self.updates,
-            "env_steps": self._env_steps(),
-            "elapsed_s": self.elapsed_before + now - self.t0,
+            "updates": snap.updates,
+            "env_steps": snap.env_steps,
+            "elapsed_s": snap.elapsed_s,
             "tasks": {
                 n: {
                     "env_id": t.cfg.env.id,
                     "obs_dim": t.spec.obs_dim,
                     "act_dim": t.spec.act_dim,
                     "reward_weights": t.spec.reward_weights,
-                    "version": t.learner.version,
+                    "version": snap.states[n]["version"],
                     "best_return": t.best_return if math.isfinite(t.best_return) else None,
                     "best_key": list(t.best_key) if math.isfinite(t.best_key[0]) else None,
                     "best_by": self.cfg.run.best_by,
@@ -279,7 +272,7 @@ class Trainer:
                 for n, t in self.tasks.items()
             },
         }
-        save_run_checkpoint(directory, {n: t.learner.state_dict() for n, t in self.tasks.items()}, meta)
+        save_run_checkpoint(directory, snap.states, meta)
         for shard in self.shards:
             shard.sync.remote()
 
@@ -356,7 +349,7 @@ class Trainer:
                     self.rerun.log_snapshot(snapshot)
                     last_status, status_steps, status_updates = now, env_steps, self.updates
                 if now - last_ckpt >= rc.checkpoint_every_s:
-                    self._checkpoint(self.run_dir / "checkpoint", now)
+                    self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
                     last_ckpt = now
                 if not learned:
                     time.sleep(0.005)  # back off while replay fills up or the update ratio holds us
@@ -383,7 +376,7 @@ class Trainer:
             self.rig.stop(self.cfg.run.call_timeout_s)
         self.replay.refresh()
         if not self.diverged:
-            self._checkpoint(self.run_dir / "checkpoint", now)
+            self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
         ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
         progress.close()
         self.rerun.close()

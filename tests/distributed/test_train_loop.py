@@ -11,7 +11,9 @@ import pytest
 import torch
 
 from deploy.config_loader import load_config
+from deploy.evaluate_checkpoint import evaluate_checkpoint
 from distributed.checkpoints import load_run_checkpoint
+from distributed.evaluation import EVAL_SEED_OFFSET
 from distributed.run import Trainer
 
 pytestmark = [pytest.mark.ray, pytest.mark.slow]
@@ -56,6 +58,12 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     lines = [json.loads(x) for x in (tmp_path / "metrics.jsonl").read_text().splitlines()]
     assert lines and all("env_steps_per_s" in x and "tasks" in x for x in lines)
     version, inserted = task.learner.version, result["env_steps"]
+    # best/ holds the weights its evaluation flew, not the learner as it was when the result came back
+    cfg = trainer.cfg.run
+    scored, _ = evaluate_checkpoint(
+        tmp_path / "best", episodes=cfg.eval_episodes, seed=cfg.seed + EVAL_SEED_OFFSET
+    )
+    assert scored.mean_return == pytest.approx(task.best_return, rel=1e-9, abs=1e-9)
 
     other = Trainer(load_config("pendulum", [*overrides, "run.best_by=survival"]), tmp_path, resume=True)
     assert next(iter(other.tasks.values())).best_key == (float("-inf"),)  # another metric: a new search

@@ -1,0 +1,37 @@
+"""The per-task state of a training run: its learner, actors, evaluation and ``best/`` search."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from distributed.checkpoints import LearnerSnapshot
+from distributed.config import TaskConfig
+from distributed.env_spec import EnvSpec
+from envs.ship.scenarios import Scenario
+from learner.batch import TransitionBatch
+from learner.ddpg import DDPGLearner
+
+
+@dataclass
+class TaskState:
+    """One task of a run (:class:`distributed.run.Trainer` holds one per task)."""
+
+    cfg: TaskConfig
+    name: str
+    learner: DDPGLearner
+    spec: EnvSpec
+    actors: list[Any] = field(default_factory=list)
+    runs: dict[int, Any] = field(default_factory=dict)
+    eval_ref: Any = None
+    eval_snapshot: LearnerSnapshot | None = None  # the learners as the running evaluation got them
+    eval_return: float | None = None
+    eval_success: float | None = None
+    eval_survival: float | None = None
+    best_return: float = -math.inf
+    best_key: tuple[float, ...] = (-math.inf,)
+    restarts: int = 0
+    demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)
+    scenarios: list[Scenario] | None = None  # what evaluation flies instead of seeded episodes
+    cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin
