@@ -28,7 +28,7 @@ def _path_planning_suite() -> list:
 #                how many leading scenarios must all succeed (path planning: the thesis' ship-seed))
 SHIP_POLICIES: dict[str, tuple[Callable[[], list], int, int]] = {
     "Ship-PathPlanning-v0": (_path_planning_suite, 21, 3),
-    "Ship-ObstacleAvoidance-v0": (lambda: load_scenarios(SCENARIOS / "ship_layouts200.json")[:30], 24, 0),
+    "Ship-ObstacleAvoidance-v0": (lambda: load_scenarios(SCENARIOS / "ship_layouts200.json")[:30], 28, 0),
     "Ship-Docking-v0": (lambda: load_scenarios(SCENARIOS / "ship_piers200.json")[:30], 29, 0),
 }
 

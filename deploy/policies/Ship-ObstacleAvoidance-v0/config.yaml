@@ -1,4 +1,6 @@
-# Ship obstacle avoidance with 24 range sensors, one every 15 deg; otherwise as
+# Ship obstacle avoidance with 24 range sensors, trained on random layouts half the time
+# (= deploy/configs/ship_obstacle_avoidance_24rays.yaml --set "env.kwargs.obstacles.layouts=[random, random, piers, channel]").
+# 24 range sensors, one every 15 deg; otherwise as
 # ship_obstacle_avoidance_12rays.yaml (read its notes). With 12 rays the 1500 m rays are 400 m apart at
 # 780 m, so a 100-600 m random segment can lie between two rays until late; the 12-ray policy's misses
 # were such segments. best/ is picked on the 300-layout validation suite (every 4 min).
@@ -36,6 +38,7 @@ env:
         - {name: back_l165, x_m: -87.5, y_m: 0, angle_deg: -165.0}
         - {name: back, x_m: -87.5, y_m: 0, angle_deg: 180.0}
       sigma_m: 60.0
+      layouts: [random, random, piers, channel]   # drawn uniformly: random layouts half the time
       contact_penalty: 50.0
 eval_scenarios: deploy/policies/scenarios/ship_layouts_val300.json   # picks best/ (validation, seed 123)
 agent:
