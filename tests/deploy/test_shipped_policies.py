@@ -79,6 +79,7 @@ def test_ship_policy_meets_its_success_figure(name: str) -> None:
 MAV_POLICIES = {
     "MAV-FreeFlight-v0": ("survival_rate", 0.875, 40, 0),  # 35/40 at shipping (5 Hz free flight held 10 s)
     "MAV-Waypoint-v0": ("success_rate", 0.95, 40, 0),  # 40/40 at shipping (10 Hz, 5 s within 0.1 m)
+    "MAV-Waypoint-v0-5hz": ("success_rate", 0.95, 40, 0),  # 40/40 at shipping (5 Hz, 5 s within 0.1 m)
     "MAV-StringClimb-v0": ("mean_return", 800.0, 200, 2),  # 876.5 at shipping (20 Hz); best fixed 74.6
     "MAV-StringClimb-v0-5hz": ("mean_return", 75.0, 200, 2),  # 84.3 at shipping (5 Hz); best fixed 19.8
     "MAV-CylinderClimb-v0": ("mean_return", 180.0, 50, 2),  # 204.3 at shipping (10 Hz); best fixed -0.05
