@@ -221,7 +221,7 @@ class Trainer:
                 result: EvalResult = ray.get(task.eval_ref, timeout=self.cfg.run.call_timeout_s)
             except ray.exceptions.RayError as e:
                 log.warning("evaluation of %s failed: %s", task.name, e)
-                task.eval_ref = None
+                task.eval_ref = task.eval_snapshot = None
                 return
             task.eval_ref, evaluated, task.eval_snapshot = None, task.eval_snapshot, None
             task.eval_return = result.mean_return
