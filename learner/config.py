@@ -25,6 +25,11 @@ class AgentConfig(BaseModel):
     n_step: int = Field(1, ge=1)
     grad_clip_norm: float | None = Field(None, gt=0)
     policy_delay: int = Field(2, ge=1, description="TD3: actor/target update every k critic updates")
+    critic_warmup_updates: int = Field(
+        0,
+        ge=0,
+        description="no actor step in the first N updates (a fine-tune: the critic fits the new data first)",
+    )
     target_noise: float = Field(0.2, ge=0, description="TD3: std of target policy smoothing noise")
     target_noise_clip: float = Field(0.5, ge=0)
     multi_objective: bool = Field(

@@ -86,7 +86,8 @@ class DDPGLearner:
         return t(b.obs), t(b.action), rew, t(b.next_obs), t(b.terminated), t(b.discount), t(b.weights)
 
     def update(self, batch: SampleBatch) -> UpdateResult:
-        """One critic step on the TD target and (every ``policy_delay`` for TD3) one actor step.
+        """One critic step on the TD target and (every ``policy_delay`` for TD3, after the first
+        ``critic_warmup_updates``) one actor step; the targets follow on the actor's schedule.
 
         With objective heads every quantity is per head ``(B, H)`` and ``w`` (``reward_weights``) combines
         them into the value the actor maximises; one head with ``w = [1]`` is plain DDPG/TD3.
@@ -112,11 +113,12 @@ class DDPGLearner:
         actor_loss = None
         self.updates += 1
         if cfg.algo == "ddpg" or self.updates % cfg.policy_delay == 0:
-            actor_loss_t = -(
-                self.critics[0](obs, self.actor(obs)) @ w_obj
-            ).mean()  # deterministic policy gradient
-            self._step(self.actor_opt, actor_loss_t, self.actor, "actor")
-            actor_loss = actor_loss_t.item()
+            if self.updates > cfg.critic_warmup_updates:
+                actor_loss_t = -(
+                    self.critics[0](obs, self.actor(obs)) @ w_obj
+                ).mean()  # deterministic policy gradient
+                self._step(self.actor_opt, actor_loss_t, self.actor, "actor")
+                actor_loss = actor_loss_t.item()
             soft_update_(self.actor_target, self.actor, cfg.tau)
             soft_update_(self.critics_target, self.critics, cfg.tau)
         td_abs = ((qs[0] - y) @ w_obj).abs().detach().cpu().numpy().astype(np.float32)
@@ -170,12 +172,18 @@ class DDPGLearner:
         }
 
     def load_state_dict(self, state: dict[str, object]) -> None:
-        """Restore what :meth:`state_dict` returned."""
+        """Restore what :meth:`state_dict` returned. The optimisers keep their moments but take this
+        learner's configured learning rates and weight decay (Adam's state would bring the saved ones:
+        ``--init-from`` with a new ``agent.actor_lr`` would silently train at the old rate)."""
         self.actor.load_state_dict(state["actor"])  # type: ignore[arg-type]
         self.critics.load_state_dict(state["critics"])  # type: ignore[arg-type]
         self.actor_target.load_state_dict(state["actor_target"])  # type: ignore[arg-type]
         self.critics_target.load_state_dict(state["critics_target"])  # type: ignore[arg-type]
         self.actor_opt.load_state_dict(state["actor_opt"])  # type: ignore[arg-type]
         self.critic_opt.load_state_dict(state["critic_opt"])  # type: ignore[arg-type]
+        for group in self.actor_opt.param_groups:
+            group["lr"] = self.cfg.actor_lr
+        for group in self.critic_opt.param_groups:
+            group["lr"], group["weight_decay"] = self.cfg.critic_lr, self.cfg.critic_weight_decay
         self.updates = int(state["updates"])  # type: ignore[arg-type]
         self.version = int(state["version"])  # type: ignore[arg-type]

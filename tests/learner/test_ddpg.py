@@ -120,6 +120,35 @@ def test_state_dict_round_trip_restores_everything():
     assert ra.critic_loss == pytest.approx(rb.critic_loss, rel=1e-6)
 
 
+def test_a_loaded_state_trains_at_the_loading_learners_configured_rates():
+    a = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8)))
+    a.update(_batch())
+    cfg = AgentConfig(
+        actor_hidden=(8,), critic_hidden=(8, 8), actor_lr=1e-5, critic_lr=2e-5, critic_weight_decay=0.01
+    )
+    b = DDPGLearner(3, 2, cfg)
+    b.load_state_dict(a.state_dict())  # as --init-from with a new agent.actor_lr
+    assert [g["lr"] for g in b.actor_opt.param_groups] == [1e-5]
+    assert [(g["lr"], g["weight_decay"]) for g in b.critic_opt.param_groups] == [(2e-5, 0.01)]
+    assert (
+        b.actor_opt.state_dict()["state"].keys() == a.actor_opt.state_dict()["state"].keys()
+    )  # moments kept
+
+
+def test_the_actor_waits_out_the_critic_warmup_while_the_critic_and_its_targets_learn():
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8), critic_warmup_updates=2, tau=0.5)
+    learner = DDPGLearner(3, 2, cfg)
+    actor0 = [p.clone() for p in learner.actor.parameters()]
+    target0 = [p.clone() for p in learner.critics_target.parameters()]
+    assert [learner.update(_batch(seed=s)).actor_loss for s in range(2)] == [None, None]
+    assert all(torch.equal(p, p0) for p, p0 in zip(learner.actor.parameters(), actor0, strict=True))
+    assert not all(
+        torch.equal(p, p0) for p, p0 in zip(learner.critics_target.parameters(), target0, strict=True)
+    )
+    assert learner.update(_batch(seed=2)).actor_loss is not None
+    assert not all(torch.equal(p, p0) for p, p0 in zip(learner.actor.parameters(), actor0, strict=True))
+
+
 def test_objective_heads_have_their_own_targets_and_the_actor_climbs_the_weighted_sum():
     weights = [2.0, 0.5]
     cfg = AgentConfig(
