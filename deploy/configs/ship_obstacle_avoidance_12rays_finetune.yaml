@@ -31,8 +31,8 @@ agent:
   actor_hidden: [256, 256]
   critic_hidden: [256, 256]
   critic_action_layer: 0
-  actor_lr: 1.0e-4
-  critic_lr: 1.0e-4
+  actor_lr: 1.0e-4                 # the recorded run ship_oa12ft asked for these, but trained at its
+  critic_lr: 1.0e-4                # checkpoint's 3e-4 (an --init-from bug, fixed since): they now apply
   tau: 0.005
   gamma: 0.99
   batch_size: 128

@@ -3,6 +3,8 @@
 #   --set actors.warmup_steps=0 --set actors.noise.sigma=0.05 --set env.kwargs.goal.hover_weight=4.0
 #   --set env.kwargs.goal.approach_weight=3.0 --set env.kwargs.goal.approach_scale_m=0.05
 #   --set agent.target_noise=0.05 --set agent.target_noise_clip=0.1 --set agent.actor_lr=1e-4
+#   (that actor_lr never applied: --init-from restored the checkpoint's Adam rate, so the whole chain
+#   trained at 3e-4; the bug is fixed, and actor_lr below says what ran, unlike meta.json)
 #   --set run.eval_episodes=50
 # started with --init-from runs/mav_wp5d/checkpoint (see README.md for the chain).
 env:
@@ -25,7 +27,7 @@ agent:
   - 256
   - 256
   critic_action_layer: 0
-  actor_lr: 0.0001
+  actor_lr: 0.0003
   critic_lr: 0.0003
   critic_weight_decay: 0.0
   gamma: 0.99
