@@ -8,7 +8,9 @@ real transitions after which its running mean first reached the first arm's fina
 is the reference: real-only), and after which it stayed at or above it to the end (a first crossing can
 be one lucky stretch of episodes), and the learner updates per real transition (from the run's
 ``metrics.jsonl``: arms are comparable only at similar ratios). A run directory's rig spool is
-``RUN_DIR/spool``.
+``RUN_DIR/spool``; an arm may also be an episode log itself (``NAME=FILE.jsonl``, e.g. the kept logs in
+``deploy/policies/sim_real_logs/``). ``--flights FILE`` adds a panel of noise-free test flights of
+checkpoints (``tether rig fly``): a JSON object ``{arm: [[real transitions, mean, standard error], ...]}``.
 """
 
 from __future__ import annotations
@@ -49,9 +51,10 @@ class ArmCurve:
         return int(self.real_steps[below[-1] + 1]) if below.size else int(self.real_steps[0])
 
 
-def load_arm(name: str, run_dir: Path) -> ArmCurve:
-    """The curve of ``run_dir``'s rig; raises ``ValueError`` naming the file if it has no episode."""
-    path = run_dir / "spool" / "episodes.jsonl"
+def load_arm(name: str, source: Path) -> ArmCurve:
+    """The curve of a run directory's rig, or of an episode log file (``*.jsonl``: no update count);
+    raises ``ValueError`` naming the file if it cannot be read or has no episode."""
+    path = source if source.suffix == ".jsonl" else source / "spool" / "episodes.jsonl"
     try:
         rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     except (OSError, json.JSONDecodeError) as e:
@@ -62,7 +65,7 @@ def load_arm(name: str, run_dir: Path) -> ArmCurve:
         name,
         np.array([r["real_steps"] for r in rows]),
         np.array([r["reward"] for r in rows]),
-        final_updates(run_dir / "metrics.jsonl"),
+        None if source.suffix == ".jsonl" else final_updates(source / "metrics.jsonl"),
     )
 
 
@@ -79,16 +82,58 @@ def final_updates(metrics: Path) -> int | None:
         raise ValueError(f"{metrics}: cannot read the last row's update count ({e})") from None
 
 
-def plot(arms: list[ArmCurve], out: Path, window: int, title: str) -> None:
-    """Running mean of the rig return vs real transitions flown, one line per arm."""
+def parse_reference(text: str) -> tuple[float, int]:
+    """``"7.0@22576"`` -> (7.0, 22576); ``argparse.ArgumentTypeError`` names a malformed value."""
+    value, sep, steps = text.partition("@")
+    try:
+        if not sep:
+            raise ValueError
+        return float(value), int(steps)
+    except ValueError:
+        msg = f"--reference {text!r}: expected RETURN@REAL (e.g. 7.0@22576)"
+        raise argparse.ArgumentTypeError(msg) from None
+
+
+def load_flights(path: Path) -> dict[str, np.ndarray]:
+    """``{arm: (n, 3) array of [real transitions, mean, standard error]}``; ``ValueError`` names a bad one."""
+    try:
+        raw = json.loads(path.read_text())
+        flights = {str(k): np.asarray(v, dtype=float).reshape(-1, 3) for k, v in raw.items()}
+    except (OSError, json.JSONDecodeError, AttributeError, TypeError, ValueError) as e:
+        raise ValueError(f"{path}: not a flights file {{arm: [[real, mean, se], ...]}} ({e})") from None
+    return flights
+
+
+def plot(
+    arms: list[ArmCurve],
+    out: Path,
+    window: int,
+    title: str,
+    flights: dict[str, np.ndarray] | None = None,
+    target: float | None = None,
+) -> None:
+    """Running mean of the rig return vs real transitions flown, one line per arm, and the ``target``
+    return dashed; with ``flights``, a second panel of noise-free checkpoint flights (mean +- s.e.)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, axes = plt.subplots(1, 2 if flights else 1, figsize=(13 if flights else 7, 4), squeeze=False)
+    ax = axes[0, 0]
+    if flights:
+        fx = axes[0, 1]
+        for name, pts in flights.items():
+            fx.errorbar(pts[:, 0], pts[:, 1], yerr=pts[:, 2], marker="o", capsize=3, label=name)
+        fx.set_xlabel("real transitions flown before the checkpoint")
+        fx.set_ylabel("noise-free rig return, 20 episodes")
+        fx.set_title("test flights of checkpoints")
+        fx.grid(alpha=0.3)
+        fx.legend(fontsize=8)
     for arm in arms:
         ax.plot(arm.real_steps, arm.running_mean(window), label=arm.name)
+    if target is not None:
+        ax.axhline(target, color="k", ls="--", lw=1, label=f"reference final return {target:.1f}")
     ax.set_xlabel("real transitions flown (rig emulator)")
     ax.set_ylabel(f"rig return, mean of last {window} episodes")
     ax.set_title(title)
@@ -103,19 +148,30 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("out", type=Path)
     p.add_argument("arms", nargs="+", metavar="NAME=RUN_DIR", help="the first arm is the reference")
+    p.add_argument(
+        "--reference",
+        type=parse_reference,
+        metavar="RETURN@REAL",
+        help="judge against this final return after that many real transitions (a real-only arm whose "
+        "log is not on this machine) instead of the first arm's",
+    )
     p.add_argument("--window", type=int, default=10, help="episodes per running mean")
     p.add_argument("--title", default="MAV string climb, 5 Hz: sim + real")
+    p.add_argument("--flights", type=Path, help="JSON of noise-free checkpoint flights: a second panel")
     args = p.parse_args()
     try:
         arms = [load_arm(name, Path(d)) for name, _, d in (a.partition("=") for a in args.arms)]
+        flights = load_flights(args.flights) if args.flights else None
     except ValueError as e:
         raise SystemExit(f"sim_real_study: {e}") from None
-    ref = arms[0]
-    target = float(ref.running_mean(args.window)[-1])
-    print(f"reference {ref.name}: final return {target:.1f} after {ref.real_steps[-1]} real transitions")
+    if args.reference is None:
+        target, ref_steps = float(arms[0].running_mean(args.window)[-1]), int(arms[0].real_steps[-1])
+    else:
+        target, ref_steps = args.reference
+    print(f"reference: final return {target:.1f} after {ref_steps} real transitions")
 
     def fewer(n: int | None) -> str:
-        return "" if n is None else f" ({ref.real_steps[-1] / max(n, 1):.1f} x fewer)"
+        return "" if n is None else f" ({ref_steps / max(n, 1):.1f} x fewer)"
 
     def per_real(arm: ArmCurve) -> str:
         if arm.updates is None:
@@ -129,7 +185,7 @@ def main() -> None:
             f"{arm.running_mean(args.window)[-1]:.1f}, reached {target:.1f} after {reached}{fewer(reached)}, "
             f"held it from {held}{fewer(held)}{per_real(arm)}"
         )
-    plot(arms, args.out, args.window, args.title)
+    plot(arms, args.out, args.window, args.title, flights, target)
 
 
 if __name__ == "__main__":

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from deploy.policies.sim_real_study import load_arm
+from deploy.policies.sim_real_study import load_arm, load_flights, parse_reference, plot
 
 
 def _log(run: Path, returns: list[float], steps: int = 150) -> Path:
@@ -49,3 +50,24 @@ def test_a_missing_or_empty_episode_log_names_the_file(tmp_path: Path) -> None:
         load_arm("x", tmp_path / "none")
     with pytest.raises(ValueError, match="no episode flown"):
         load_arm("x", _log(tmp_path / "empty", []))
+
+
+def test_a_reference_return_is_read_as_return_at_real_transitions() -> None:
+    assert parse_reference("7.0@22576") == (7.0, 22576)
+    for bad in ("7.0", "7.0@", "x@100", "7.0@1.5"):
+        with pytest.raises(argparse.ArgumentTypeError, match="expected RETURN@REAL"):
+            parse_reference(bad)
+
+
+def test_an_arm_can_be_a_kept_episode_log_and_flights_add_a_panel(tmp_path: Path) -> None:
+    log = _log(tmp_path / "run", [1.0, 3.0]) / "spool" / "episodes.jsonl"
+    arm = load_arm("kept", log)
+    assert arm.updates is None and list(arm.real_steps) == [150, 300]
+    (tmp_path / "flights.json").write_text(json.dumps({"kept": [[150, 2.0, 0.5], [300, 4.0, 0.4]]}))
+    flights = load_flights(tmp_path / "flights.json")
+    assert flights["kept"].shape == (2, 3)
+    plot([arm], tmp_path / "fig.png", 1, "t", flights, target=2.0)
+    assert (tmp_path / "fig.png").stat().st_size > 0
+    (tmp_path / "bad.json").write_text(json.dumps({"kept": [[150, 2.0]]}))
+    with pytest.raises(ValueError, match=r"bad\.json: not a flights file"):
+        load_flights(tmp_path / "bad.json")
