@@ -130,9 +130,11 @@ def test_a_loaded_state_trains_at_the_loading_learners_configured_rates():
     b.load_state_dict(a.state_dict())  # as --init-from with a new agent.actor_lr
     assert [g["lr"] for g in b.actor_opt.param_groups] == [1e-5]
     assert [(g["lr"], g["weight_decay"]) for g in b.critic_opt.param_groups] == [(2e-5, 0.01)]
-    assert (
-        b.actor_opt.state_dict()["state"].keys() == a.actor_opt.state_dict()["state"].keys()
-    )  # moments kept
+    moments = [
+        (sa["exp_avg"], sb["exp_avg"])
+        for sa, sb in zip(a.actor_opt.state.values(), b.actor_opt.state.values(), strict=True)
+    ]
+    assert moments and all(torch.equal(ma, mb) for ma, mb in moments)  # Adam's moments kept
 
 
 def test_the_actor_waits_out_the_critic_warmup_while_the_critic_and_its_targets_learn():
