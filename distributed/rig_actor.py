@@ -30,7 +30,7 @@ from actors.policy import LocalPolicy
 from actors.rerun_log.config import RerunConfig
 from actors.rerun_log.rig_scene import rig_logger
 from distributed.config import ExperimentConfig, TaskConfig
-from distributed.rig_config import RigConfig, check_single_frame
+from distributed.rig_config import RigConfig, check_single_frame, tilt_envelope_gap
 from envs.mav.config import MavConfig
 from hardware_actor.actor import EpisodeReport, HardwareActor
 from hardware_actor.clock import RigClock
@@ -54,6 +54,8 @@ def rig_task(cfg: ExperimentConfig) -> TaskConfig:
     if name not in tasks:
         raise ValueError(f"rig.task: no task {name!r} in this run (tasks: {sorted(tasks)})")
     check_single_frame(name, tasks[name].env.kwargs)
+    if gap := tilt_envelope_gap(name, tasks[name].env.kwargs):
+        log.warning(gap)
     return tasks[name]
 
 

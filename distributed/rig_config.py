@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -9,6 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from actors.noise import NoiseConfig
 from envs.mav.config import MavConfig
 from hardware_actor.emulator.rig import emulator_config
+from hardware_actor.safety import SafetyLimits
 from hardware_actor.session import AUTO_RESET_ON_EMULATOR
 
 
@@ -21,6 +23,25 @@ def check_single_frame(task_name: str, env_kwargs: dict[str, Any]) -> None:
             f"task {task_name!r}: env.kwargs.frame_stack={stack}, but the rig observes one frame at a time,"
             " so the policy it would fly does not fit the rig's observation"
         )
+
+
+def tilt_envelope_gap(task_name: str, env_kwargs: dict[str, Any]) -> str | None:
+    """Why the task's sim lets the MAV tilt further than the rig's safety layer does, or None.
+
+    A sim goal without ``max_tilt_deg`` (or with a larger one) rewards states past the tilt at which the rig
+    ends an episode; a policy trained there may flip the MAV and fail on the rig."""
+    limit = SafetyLimits().tilt_max_rad
+    if limit is None:
+        return None
+    rig_deg = math.degrees(limit)
+    sim_deg = (env_kwargs.get("goal") or {}).get("max_tilt_deg")
+    if sim_deg is not None and sim_deg <= rig_deg:
+        return None
+    return (
+        f"task {task_name!r}: the sim ends an episode at a tilt of {sim_deg or 'no limit'} deg, the rig's "
+        f"safety layer at {rig_deg:g} deg; set env.kwargs.goal.max_tilt_deg={rig_deg:g} so that the sim "
+        "actors do not learn states the rig never continues from"
+    )
 
 
 class RigConfig(BaseModel):

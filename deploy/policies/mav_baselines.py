@@ -131,12 +131,15 @@ def main() -> None:
     p.add_argument("--env", default="tether/MAV-StringClimb-v0", help="the throttle sweep's env")
     p.add_argument("--hz", type=float, default=5.0, help="the sweep's control rate (30 s episodes)")
     p.add_argument("--free-flight", action="store_true", help="the PD's 10 s hold rate at 5/10/20/50 Hz")
+    p.add_argument("--max-tilt-deg", type=float, help="the sweep's episodes end past this tilt (the rig: 80)")
     args = p.parse_args()
     if args.free_flight:
         result = free_flight_hold([5.0, 10.0, 20.0, 50.0], episodes=args.episodes, seed=args.seed)
     else:
         throttles = list(np.arange(1100.0, 1901.0, 50.0))
         kwargs = {"config": {"control_hz": args.hz}, "max_episode_steps": round(30 * args.hz)}
+        if args.max_tilt_deg is not None:
+            kwargs["goal"] = {"max_tilt_deg": args.max_tilt_deg}
         result = sweep(throttles, episodes=args.episodes, seed=args.seed, env_id=args.env, env_kwargs=kwargs)
     if args.json:
         print(json.dumps(result))

@@ -28,6 +28,9 @@ class GoalConfig(FrozenConfig):
     wear_weight: NonNeg = 0.05  # penalty per zeta of |dPPM|, averaged over the 4 channels
     crash_penalty: NonNeg = 10.0  # on a safety termination (floor, ceiling, walls, tumbling)
     max_rate_rad_s: PositiveFloat = 40.0  # observed angular speed above this is an unsafe state
+    # observed tilt (body z from world z) above this is unsafe; None: no limit. For training that will fly
+    # the rig, set the rig's safety tilt (SafetyLimits.tilt_max_rad, 80 deg), where the rig ends an episode
+    max_tilt_deg: float | None = Field(default=None, gt=0.0, le=180.0)
 
 
 class StringClimbGoal(GoalConfig):
@@ -81,9 +84,12 @@ class WaypointGoal(FreeFlightGoal):
     climb_weight: float = 0.0
 
 
-def unsafe(obs: Array, cfg: MavConfig, max_rate: float = np.inf) -> NDArray[np.bool_]:
-    """Floor contact, near the ceiling, at a wall, tumbling faster than ``max_rate`` (rad/s), or a
-    non-finite observation."""
+def unsafe(
+    obs: Array, cfg: MavConfig, max_rate: float = np.inf, max_tilt_deg: float | None = None
+) -> NDArray[np.bool_]:
+    """Floor contact, near the ceiling, at a wall, tumbling faster than ``max_rate`` (rad/s), tilted more
+    than ``max_tilt_deg`` (body z from world z, as the rig's safety layer measures it), or a non-finite
+    observation."""
     room, p = cfg.room, obs[:, POS]
     lo = np.asarray(room.box_min_m) + room.wall_margin_m
     hi = np.asarray(room.box_max_m) - room.wall_margin_m
@@ -91,6 +97,10 @@ def unsafe(obs: Array, cfg: MavConfig, max_rate: float = np.inf) -> NDArray[np.b
     out |= p[:, 2] - cfg.airframe.h_below_m < room.box_min_m[2]
     out |= p[:, 2] > room.box_max_m[2] - room.ceiling_margin_m
     out |= (obs[:, OMEGA] ** 2).sum(axis=1) > max_rate**2
+    if max_tilt_deg is not None:
+        x, y = obs[:, QUAT][:, 0], obs[:, QUAT][:, 1]
+        norm2 = np.maximum((obs[:, QUAT] ** 2).sum(axis=1), 1e-24)
+        out |= 1.0 - 2.0 * (x * x + y * y) / norm2 < math.cos(math.radians(max_tilt_deg))
     return out | ~np.isfinite(obs).all(axis=1)
 
 
@@ -124,7 +134,7 @@ def gate_height(cfg: MavConfig, goal: CylinderClimbGoal) -> float:
 
 def _common(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: GoalConfig) -> tuple[Terms, Array]:
     wear = np.abs(obs[:, PPM] - prev_ppm).mean(axis=1) / cfg.action.zeta_us
-    crash = unsafe(obs, cfg, goal.max_rate_rad_s)
+    crash = unsafe(obs, cfg, goal.max_rate_rad_s, goal.max_tilt_deg)
     return {"r_wear": -goal.wear_weight * wear, "r_crash": -goal.crash_penalty * crash}, crash
 
 

@@ -6,7 +6,7 @@ import pytest
 
 from distributed.config import ExperimentConfig
 from distributed.rig_actor import rig_task
-from distributed.rig_config import RigConfig, local_resources
+from distributed.rig_config import RigConfig, local_resources, tilt_envelope_gap
 
 
 def test_the_emulated_mav_is_the_emulators_world_with_the_given_fields_over_it() -> None:
@@ -42,3 +42,19 @@ def test_a_rig_task_that_stacks_frames_is_refused_before_any_flight() -> None:
     fields["env"]["kwargs"] = {"frame_stack": 2}
     with pytest.raises(ValueError, match=r"frame_stack=2, but the rig observes one frame"):
         rig_task(ExperimentConfig.model_validate(fields))
+
+
+@pytest.mark.parametrize(
+    ("goal", "warned"), [({}, True), ({"max_tilt_deg": 120.0}, True), ({"max_tilt_deg": 80.0}, False)]
+)
+def test_a_rig_task_whose_sim_tilts_past_the_rigs_safety_limit_is_named(
+    goal: dict, warned: bool, caplog: pytest.LogCaptureFixture
+) -> None:
+    fields = {"env": {"id": "tether/MAV-StringClimb-v0", "kwargs": {"goal": goal}}, "rig": {"emulate": True}}
+    gap = tilt_envelope_gap("climb", fields["env"]["kwargs"])
+    assert (gap is not None) == warned
+    if warned:
+        assert "max_tilt_deg=80" in gap and "climb" in gap
+    with caplog.at_level("WARNING", logger="distributed.rig_actor"):
+        rig_task(ExperimentConfig.model_validate(fields))
+    assert ("safety layer at 80 deg" in caplog.text) == warned

@@ -192,6 +192,28 @@ def test_goal_rules_from_geometry_only() -> None:
     assert 0.0 < away["r_approach"][0] < at["r_approach"][0]
 
 
+@pytest.mark.parametrize("goal_name", ["string_climb", "cylinder_climb", "free_flight", "waypoint"])
+def test_tilt_limit_ends_the_episode_where_the_rigs_safety_layer_would(goal_name: str) -> None:
+    from hardware_actor.safety import SafetyLimits, tilt_rad
+
+    cfg, limit = MavConfig(), SafetyLimits().tilt_max_rad
+    reward = getattr(goals, goal_name)
+    goal_cls = {"string_climb": goals.StringClimbGoal, "cylinder_climb": goals.CylinderClimbGoal}
+    goal_cls |= {"free_flight": goals.FreeFlightGoal, "waypoint": goals.WaypointGoal}
+    limited, unlimited = goal_cls[goal_name](max_tilt_deg=math.degrees(limit)), goal_cls[goal_name]()
+    ax, ay, az = cfg.room.anchor_m
+    prev = np.asarray(cfg.action.trim_us)[None]
+    for tilt in (limit - 0.01, limit + 0.01, math.radians(150.0)):
+        obs = _obs((ax, ay, az - 2.0))
+        q = 2.5 * np.array([math.sin(tilt / 2), 0.0, 0.0, math.cos(tilt / 2)])  # not unit: as mocap may send
+        obs[0, QUAT] = q
+        rig_trips = tilt_rad(q) > limit
+        assert bool(reward(obs, prev, cfg, limited)[1][0]) == rig_trips == (tilt > limit)
+        assert not reward(obs, prev, cfg, unlimited)[1][0]  # no limit: tilt alone never ends an episode
+    with pytest.raises(ValidationError, match="max_tilt_deg"):
+        goals.StringClimbGoal(max_tilt_deg=0.0)
+
+
 def test_free_flight_starts_slack_near_hover_and_autoresets() -> None:
     env = vec("tether/MAV-FreeFlight-v0", 64, **NO_DR)
     obs, _ = env.reset(seed=0)
