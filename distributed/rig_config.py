@@ -37,10 +37,11 @@ def tilt_envelope_gap(task_name: str, env_kwargs: dict[str, Any]) -> str | None:
     sim_deg = (env_kwargs.get("goal") or {}).get("max_tilt_deg")
     if sim_deg is not None and sim_deg <= rig_deg:
         return None
+    sim = "none" if sim_deg is None else f"{sim_deg:g} deg"
     return (
-        f"task {task_name!r}: the sim ends an episode at a tilt of {sim_deg or 'no limit'} deg, the rig's "
-        f"safety layer at {rig_deg:g} deg; set env.kwargs.goal.max_tilt_deg={rig_deg:g} so that the sim "
-        "actors do not learn states the rig never continues from"
+        f"task {task_name!r}: the sim's tilt limit is {sim}, the rig's safety layer's {rig_deg:g} deg; "
+        f"set env.kwargs.goal.max_tilt_deg={rig_deg:g} so that the sim actors do not learn states the rig "
+        "never continues from"
     )
 
 

@@ -57,4 +57,4 @@ def test_a_rig_task_whose_sim_tilts_past_the_rigs_safety_limit_is_named(
         assert "max_tilt_deg=80" in gap and "climb" in gap
     with caplog.at_level("WARNING", logger="distributed.rig_actor"):
         rig_task(ExperimentConfig.model_validate(fields))
-    assert ("safety layer at 80 deg" in caplog.text) == warned
+    assert ("the rig's safety layer's 80 deg" in caplog.text) == warned
