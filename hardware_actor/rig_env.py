@@ -38,6 +38,7 @@ def cli_confirm() -> bool:
 CLOCK_CHECK_S = 1.0  # rig seconds of mocap over which the first reset compares the stamps with the clock
 CLOCK_CHECK_MIN_WALL_S = 0.3  # and at least this much wall time, so that arrival jitter stays small
 CLOCK_TOLERANCE = 0.2
+CLOCK_CHECK_WINDOWS = 2  # consecutive windows that must all disagree before the rig refuses to fly
 
 
 class RigStopped(RuntimeError):
@@ -142,9 +143,29 @@ class RigEnv(gym.Env):
 
     def _check_clock(self) -> None:
         """With the motors idle, compare how far the mocap stamps and this clock advance over
-        ``CLOCK_CHECK_S``; raise :class:`RigClockMismatch` if they differ by more than 20 %. Without
-        fresh mocap nothing is decided (the safety layer refuses a stale state) and the next reset asks again.
+        ``CLOCK_CHECK_S``; raise :class:`RigClockMismatch` if they differ by more than 20 % in
+        ``CLOCK_CHECK_WINDOWS`` windows in a row (one slow window, e.g. a CPU-starved start, passes).
+        Without fresh mocap nothing is decided (the safety layer refuses a stale state) and the next
+        reset asks again.
         """
+        rates = []
+        for _ in range(CLOCK_CHECK_WINDOWS):
+            rate = self._stamp_rate()
+            if rate is None:
+                return
+            if abs(rate - 1.0) <= CLOCK_TOLERANCE:
+                self.clock_checked = True
+                return
+            rates.append(f"{rate:.2f}")
+        raise RigClockMismatch(
+            f"the mocap stamps advanced {' then '.join(rates)} s per second of this actor's clock "
+            f"(time_scale {self.clock.time_scale:g}): the mocap and the actor run on different time "
+            "scales; set the same time_scale on both (a real rig runs only at 1)"
+        )
+
+    def _stamp_rate(self) -> float | None:
+        """Mocap stamp seconds per second of this clock over one check window (motors idle), or None
+        without two distinct fresh frames."""
         span = max(CLOCK_CHECK_S, CLOCK_CHECK_MIN_WALL_S * self.clock.time_scale)
         first, end = self.mocap.latest(), self.clock.now() + span
         while self.clock.now() < end:
@@ -152,16 +173,9 @@ class RigEnv(gym.Env):
             self.clock.sleep(min(self.period, end - self.clock.now()))
         last = self.mocap.latest()
         if first is None or last is None or last.received_at <= first.received_at:
-            return
+            return None
         waited = (last.received_at - first.received_at) * self.clock.time_scale
-        rate = (last.frame.stamp - first.frame.stamp) / waited
-        if abs(rate - 1.0) > CLOCK_TOLERANCE:
-            raise RigClockMismatch(
-                f"the mocap stamps advanced {rate:.2f} s per second of this actor's clock (time_scale "
-                f"{self.clock.time_scale:g}): the mocap and the actor run on different time scales; set "
-                "the same time_scale on both (a real rig runs only at 1)"
-            )
-        self.clock_checked = True
+        return (last.frame.stamp - first.frame.stamp) / waited
 
     def _observe(self) -> tuple[np.ndarray, np.ndarray]:
         state, _ = self._state()
