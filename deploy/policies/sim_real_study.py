@@ -51,9 +51,11 @@ class ArmCurve:
         return int(self.real_steps[below[-1] + 1]) if below.size else int(self.real_steps[0])
 
 
-def load_arm(name: str, source: Path) -> ArmCurve:
+def load_arm(name: str, source: Path, tilt_penalty: float = 0.0) -> ArmCurve:
     """The curve of a run directory's rig, or of an episode log file (``*.jsonl``: no update count);
-    raises ``ValueError`` naming the file if it cannot be read or has no episode."""
+    raises ``ValueError`` naming the file if it cannot be read or has no episode. ``tilt_penalty`` is
+    added back to every episode the rig's safety layer ended for tilt: it scores an arm whose goal had
+    ``max_tilt_deg`` (a crash penalty there) as arms without it were scored."""
     path = source if source.suffix == ".jsonl" else source / "spool" / "episodes.jsonl"
     try:
         rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
@@ -64,7 +66,7 @@ def load_arm(name: str, source: Path) -> ArmCurve:
     return ArmCurve(
         name,
         np.array([r["real_steps"] for r in rows]),
-        np.array([r["reward"] for r in rows]),
+        np.array([r["reward"] + tilt_penalty * (r.get("safety") == "tilt") for r in rows]),
         None if source.suffix == ".jsonl" else final_updates(source / "metrics.jsonl"),
     )
 
@@ -158,9 +160,18 @@ def main() -> None:
     p.add_argument("--window", type=int, default=10, help="episodes per running mean")
     p.add_argument("--title", default="MAV string climb, 5 Hz: sim + real")
     p.add_argument("--flights", type=Path, help="JSON of noise-free checkpoint flights: a second panel")
+    p.add_argument(
+        "--tilt-penalty",
+        type=float,
+        default=0.0,
+        help="add this back to each episode ended by a tilt trip (the crash penalty of a goal with "
+        "max_tilt_deg), to compare with arms whose goal had none",
+    )
     args = p.parse_args()
     try:
-        arms = [load_arm(name, Path(d)) for name, _, d in (a.partition("=") for a in args.arms)]
+        arms = [
+            load_arm(name, Path(d), args.tilt_penalty) for name, _, d in (a.partition("=") for a in args.arms)
+        ]
         flights = load_flights(args.flights) if args.flights else None
     except ValueError as e:
         raise SystemExit(f"sim_real_study: {e}") from None

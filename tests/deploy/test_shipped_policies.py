@@ -82,6 +82,7 @@ MAV_POLICIES = {
     "MAV-Waypoint-v0-5hz": ("success_rate", 0.95, 40, 0),  # 40/40 at shipping (5 Hz, 5 s within 0.1 m)
     "MAV-StringClimb-v0": ("mean_return", 800.0, 200, 2),  # 876.5 at shipping (20 Hz); best fixed 74.6
     "MAV-StringClimb-v0-5hz": ("mean_return", 75.0, 200, 2),  # 84.3 at shipping (5 Hz); best fixed 19.8
+    "MAV-StringClimb-v0-5hz-tilt80": ("mean_return", 135.0, 200, 2),  # 152.0 at shipping; best fixed 1.12
     "MAV-CylinderClimb-v0": ("mean_return", 180.0, 50, 2),  # 204.3 at shipping (10 Hz); best fixed -0.05
 }
 

@@ -27,6 +27,17 @@ def test_running_mean_and_the_real_transitions_to_reach_a_return(tmp_path: Path)
     assert arm.steps_to_hold(15.0, window=2) == 450 and arm.steps_to_hold(36.0, window=2) is None
 
 
+def test_a_tilt_penalty_is_added_back_only_to_episodes_the_safety_layer_ended_for_tilt(
+    tmp_path: Path,
+) -> None:
+    log = tmp_path / "tilted.jsonl"
+    rows = [(5.0, "tilt"), (-2.0, "tilt"), (7.0, "stale_mocap"), (30.0, None)]
+    log.write_text("".join(json.dumps({"real_steps": 10 * (i + 1), "reward": r, "safety": s}) + "\n"
+                           for i, (r, s) in enumerate(rows)))  # fmt: skip
+    np.testing.assert_allclose(load_arm("as logged", log).returns, [5.0, -2.0, 7.0, 30.0])
+    np.testing.assert_allclose(load_arm("no limit", log, tilt_penalty=10.0).returns, [15.0, 8.0, 7.0, 30.0])
+
+
 def test_a_lucky_stretch_reaches_a_return_but_does_not_hold_it(tmp_path: Path) -> None:
     arm = load_arm("lucky", _log(tmp_path / "b", [0.0, 9.0, 0.0, 0.0, 5.0, 6.0]))
     assert arm.steps_to_reach(5.0, window=1) == 300  # the second episode
