@@ -3,8 +3,8 @@
 # real time. The emulated MAV is one fixed airframe outside the sim's randomisation (slower motors, a
 # weaker battery, slower servos), so sim and "real" differ on purpose. The arms of the study set
 # replay.source_fractions (and actors.num_actors) on the command line: see deploy/policies/RESULTS.md.
-# The study's arms ran without a tilt limit in the sim, which the rig has (80 deg). The next study should add
-# --set env.kwargs.goal.max_tilt_deg=80 (RESULTS.md, "The rig's safety envelope").
+# The study's arms before 2026-12-17 ran without a tilt limit in the sim, which the rig has (80 deg); the
+# 2026-12-17 arm added --set env.kwargs.goal.max_tilt_deg=80 (RESULTS.md, "From the tilt-limited sim policy").
 env:
   id: tether/MAV-StringClimb-v0
   kwargs:
