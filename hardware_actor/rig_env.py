@@ -38,6 +38,10 @@ def cli_confirm() -> bool:
 CLOCK_CHECK_S = 1.0  # rig seconds of mocap over which the first reset compares the stamps with the clock
 CLOCK_CHECK_MIN_WALL_S = 0.3  # and at least this much wall time, so that arrival jitter stays small
 CLOCK_TOLERANCE = 0.2
+# Trips on the MAV's own state end the MDP, as the sim's crash does; a stale mocap, a non-finite action or the
+# e-stop stops the flight but not the MDP, so it truncates and the critic bootstraps. (A non-finite state is
+# the goal's crash, so it terminates.)
+TERMINAL_TRIPS = frozenset({"tilt", "geofence"})
 CLOCK_CHECK_WINDOWS = 2  # consecutive windows that must all disagree before the rig refuses to fly
 
 
@@ -207,7 +211,8 @@ class RigEnv(gym.Env):
         return obs, {"obs_raw": raw, "safety": self.safety.tripped}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """Send one safety-filtered PPM command, wait one period, observe and score."""
+        """Send one safety-filtered PPM command, wait one period, observe and score. The goal's crash or a
+        trip on the MAV's state (``TERMINAL_TRIPS``) terminates; any other trip truncates."""
         prev_ppm = np.asarray(self.safety.ppm, np.float64)
         try:
             target = self.cast.step(prev_ppm[None], np.asarray(action, np.float64)[None])[0]
@@ -225,8 +230,8 @@ class RigEnv(gym.Env):
         raw, obs = self._observe()
         terms, crash = self.spec_goal.reward(raw[None], prev_ppm[None], self.cfg, self.goal)
         self._steps += 1
-        terminated = bool(crash[0]) or not verdict.ok
-        truncated = not terminated and self._steps >= self.max_episode_steps
+        terminated = bool(crash[0]) or verdict.reason in TERMINAL_TRIPS
+        truncated = not terminated and (not verdict.ok or self._steps >= self.max_episode_steps)
         if terminated or truncated:
             self._idle()
         info = {"obs_raw": raw, "safety": verdict.reason, "overrun_s": overrun, "mocap_age_s": age}

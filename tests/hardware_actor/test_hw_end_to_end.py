@@ -46,7 +46,7 @@ def test_full_episode_through_the_hardware_actor(
         spool, sender, lambda version: newer if version < 1 else None,
     )  # fmt: skip
     report = actor.run_episode()
-    assert report.steps == 4 or report.terminated
+    assert report.steps == 4 or report.safety is not None  # completed, or a safety trip to idle
     assert report.policy_version == 0 and policy.version == 1  # refreshed between episodes only
     assert report.max_overrun_s < 0.05
     assert sender.drain(timeout=5.0) and sum(stored.values()) == report.steps
@@ -73,12 +73,31 @@ def test_stopped_mocap_trips_within_100_ms_plus_one_period(
     emu.pause_mocap.set()
     start = time.monotonic()
     for _ in range(5):
-        _, _, terminated, _, info = env.step(np.zeros(4))
-        if terminated:
+        _, _, terminated, truncated, info = env.step(np.zeros(4))
+        if terminated or truncated:
             break
     assert info["safety"] == "stale_mocap"
+    assert truncated and not terminated  # the sensor failed, not the MAV: the critic still bootstraps
     assert time.monotonic() - start <= 0.1 + env.period + 0.02  # 20 ms slack for this 2-core machine
     wait_until(lambda: emu.arduino.channels()[0] == IDLE, timeout=0.5)
+
+
+def test_a_trip_on_the_mavs_own_state_is_terminal_and_a_non_finite_action_truncates(
+    rig: tuple[RigEmulator, RigEnv],
+) -> None:
+    emu, env = rig
+    env.max_episode_steps = 50
+    env.reset()
+    for _ in range(50):  # one wing to full power, the other to idle, servos hard over: it tumbles
+        _, _, terminated, truncated, info = env.step(np.array([1.0, -1.0, 1.0, 1.0]))
+        if terminated or truncated:
+            break
+    assert info["safety"] in {"tilt", "geofence"}, info["safety"]
+    assert terminated and not truncated  # as the sim's crash: no bootstrap past it
+    assert emu.operator_go()  # the operator stand-in hangs it still again
+    env.reset()
+    _, _, terminated, truncated, info = env.step(np.full(4, np.nan))
+    assert info["safety"] == "nan_action" and truncated and not terminated  # the policy failed, not the MAV
 
 
 def test_the_emulated_operator_hangs_a_tumbling_mav_still_without_changing_its_physics(

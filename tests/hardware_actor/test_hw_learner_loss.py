@@ -69,7 +69,7 @@ def test_actor_keeps_its_rate_and_spools_everything_when_learner_and_replay_die(
     elapsed = time.monotonic() - start
     assert remote.killed.is_set() and first.steps >= 2
     for report in (first, second):
-        assert report.steps == STEPS or report.terminated  # completed, or a safety trip to idle
+        assert report.steps == STEPS or report.safety is not None  # completed, or a safety trip to idle
         assert report.max_overrun_s < 0.05  # the control loop kept its 5 Hz rate
     assert elapsed < 2 * (STEPS + 10) * env.period + 2 * 0.2 + 1.0  # ramps, steps, bounded weight waits
     assert policy.version == 1 and sender.failures >= 1  # still flying the weights it had

@@ -92,15 +92,15 @@ def test_stop_file_puts_the_ppm_at_failsafe_within_one_control_period(
     )  # fmt: skip
     _, info = env.reset()  # the task's fences hold the emulated MAV hanging on its (randomised) string
     assert info["safety"] is None
-    results: list[tuple[bool, dict]] = []
+    results: list[tuple[bool, bool, dict]] = []
 
     def fly() -> None:
-        terminated, info = False, {}
+        terminated, truncated, info = False, False, {}
         for _ in range(50):
-            _, _, terminated, _, info = env.step(np.zeros(4))
-            if terminated:
+            _, _, terminated, truncated, info = env.step(np.zeros(4))
+            if terminated or truncated:
                 break
-        results.append((terminated, info))
+        results.append((terminated, truncated, info))
 
     flyer = threading.Thread(target=fly)
     flyer.start()
@@ -111,7 +111,7 @@ def test_stop_file_puts_the_ppm_at_failsafe_within_one_control_period(
     elapsed = wait_until(lambda: emu.arduino.channels()[0] == IDLE, timeout=env.period + 0.1)
     flyer.join(timeout=2.0)
     assert elapsed <= env.period + 0.02  # 20 ms slack for this 2-core machine
-    assert results == [(True, results[0][1])] and results[0][1]["safety"] == "estop"
+    assert results == [(False, True, results[0][2])] and results[0][2]["safety"] == "estop"  # a truncation
     assert env.safety.interventions["trip:estop"] == 1
     assert clear_stop(stop_file) and not env.estop()
 
