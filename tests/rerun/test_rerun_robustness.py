@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
 import socket
 import subprocess
 import time
@@ -29,8 +32,11 @@ def free_port() -> int:
 def viewer(tmp_path: Path) -> Iterator[tuple[subprocess.Popen, int, Path]]:
     """A real headless rerun gRPC server recording to a file; waits until it accepts connections."""
     port, out = free_port(), tmp_path / "viewer.rrd"
+    # its own process group: the venv's ``rerun`` is a Python wrapper whose child is the server, and
+    # killing the wrapper alone would leave the server running
     proc = subprocess.Popen([rerun_executable(), "--serve-grpc", "--port", str(port), "--save", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)  # fmt: skip
     deadline = time.monotonic() + 20.0
     while True:
         try:
@@ -40,7 +46,40 @@ def viewer(tmp_path: Path) -> Iterator[tuple[subprocess.Popen, int, Path]]:
             assert proc.poll() is None and time.monotonic() < deadline, "rerun server did not start"
             time.sleep(0.05)
     yield proc, port, out
-    proc.kill()
+    _kill(proc)
+
+
+def _saved_within(out: Path, rows: int, timeout_s: float) -> bool:
+    """Whether the viewer's recording file holds ``rows`` reward rows before ``timeout_s`` (it is written
+    as it arrives; a read of a partly written file may fail and is retried)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            chunks = list(RrdReader(out).stream())
+        except Exception:  # a torn tail while the server writes
+            chunks = []
+        if sum(c.num_rows for c in chunks if c.entity_path.endswith("series/reward")) >= rows:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _refused_within(port: int, timeout_s: float) -> bool:
+    """Whether connecting to ``port`` is refused before ``timeout_s`` (a SIGKILLed server takes a moment)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), 0.2).close()
+        except OSError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    """Kill the viewer's whole process group (the wrapper and the server it started) and reap it."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
 
 
@@ -55,15 +94,14 @@ def test_actor_keeps_acting_when_the_viewer_disappears(viewer: tuple[subprocess.
     assert logger.enabled
     steps = _drive(logger, 20)
     logger.flush(timeout_s=5.0)
-    proc.kill()
-    proc.wait()
+    assert _saved_within(out, 20, 10.0)  # the viewer got the first 20 steps
+    _kill(proc)  # then it dies
+    assert _refused_within(port, 5.0)  # the server is gone, not only its wrapper
     start = time.monotonic()
     steps += _drive(logger, 400)
     logger.close()
     assert steps == 420 and logger.steps == 420
     assert time.monotonic() - start < 10.0  # no 5 s connection waits per flush
-    received = sum(c.num_rows for c in RrdReader(out).stream() if c.entity_path.endswith("series/reward"))
-    assert received >= 20  # what was sent before the viewer died did arrive
 
 
 def test_no_viewer_at_the_address_turns_logging_off_without_blocking() -> None:
