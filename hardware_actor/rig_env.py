@@ -38,11 +38,11 @@ def cli_confirm() -> bool:
 CLOCK_CHECK_S = 1.0  # rig seconds of mocap over which the first reset compares the stamps with the clock
 CLOCK_CHECK_MIN_WALL_S = 0.3  # and at least this much wall time, so that arrival jitter stays small
 CLOCK_TOLERANCE = 0.2
+CLOCK_CHECK_WINDOWS = 2  # consecutive windows that must all disagree before the rig refuses to fly
 # Trips on the MAV's own state end the MDP, as the sim's crash does; a stale mocap, a non-finite action or the
 # e-stop stops the flight but not the MDP, so it truncates and the critic bootstraps. (A non-finite state is
 # the goal's crash, so it terminates.)
 TERMINAL_TRIPS = frozenset({"tilt", "geofence"})
-CLOCK_CHECK_WINDOWS = 2  # consecutive windows that must all disagree before the rig refuses to fly
 
 
 class RigStopped(RuntimeError):
