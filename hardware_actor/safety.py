@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from envs.mav import quat
+
 log = logging.getLogger(__name__)
 PPM = tuple[int, int, int, int]
 
@@ -99,9 +101,9 @@ class SafetyVerdict:
 
 
 def tilt_rad(quat_xyzw: NDArray[np.float64]) -> float:
-    """Angle between the body z axis and world z for a (not necessarily unit) quaternion x, y, z, w."""
-    x, y = quat_xyzw[:2] / max(float(np.linalg.norm(quat_xyzw)), 1e-12)
-    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
+    """Angle between the body z axis and world z for a (not necessarily unit) quaternion x, y, z, w: the
+    sim goals' ``max_tilt_deg`` uses the same :func:`envs.mav.quat.tilt_rad`."""
+    return float(quat.tilt_rad(np.asarray(quat_xyzw, np.float64)[:, None])[0])
 
 
 def state_fault(state: NDArray[np.float64], age_s: float, limits: SafetyLimits) -> str | None:

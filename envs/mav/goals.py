@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field, PositiveFloat
 
+from envs.mav import quat
 from envs.mav.config import FrozenConfig, MavConfig, NonNeg, Vec3
 from envs.mav.layout import OMEGA, POS, PPM, QUAT, VEL
 
@@ -98,9 +99,8 @@ def unsafe(
     out |= p[:, 2] > room.box_max_m[2] - room.ceiling_margin_m
     out |= (obs[:, OMEGA] ** 2).sum(axis=1) > max_rate**2
     if max_tilt_deg is not None:
-        x, y = obs[:, QUAT][:, 0], obs[:, QUAT][:, 1]
-        norm2 = np.maximum((obs[:, QUAT] ** 2).sum(axis=1), 1e-24)
-        out |= 1.0 - 2.0 * (x * x + y * y) / norm2 < math.cos(math.radians(max_tilt_deg))
+        with np.errstate(invalid="ignore"):  # a non-finite observation is unsafe below anyway
+            out |= quat.tilt_rad(obs[:, QUAT].T) > math.radians(max_tilt_deg)
     return out | ~np.isfinite(obs).all(axis=1)
 
 

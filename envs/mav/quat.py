@@ -64,6 +64,13 @@ def canonical(q: Array) -> Array:
     return q * np.where(q[3] < 0.0, -1.0, 1.0)
 
 
+def tilt_rad(q: Array) -> Array:
+    """Angle between body z and world z per quaternion ``(4, N)``; need not be unit (mocap may send so)."""
+    x, y = q[0], q[1]
+    norm2 = np.maximum(np.einsum("in,in->n", q, q), 1e-24)
+    return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y) / norm2, -1.0, 1.0))
+
+
 def normalised(q: Array) -> Array:
     """``q`` scaled to unit norm."""
     return q / np.sqrt(np.einsum("in,in->n", q, q))
