@@ -128,7 +128,7 @@ def plot(
         for name, pts in flights.items():
             fx.errorbar(pts[:, 0], pts[:, 1], yerr=pts[:, 2], marker="o", capsize=3, label=name)
         fx.set_xlabel("real transitions flown before the checkpoint")
-        fx.set_ylabel("noise-free rig return, 20 episodes")
+        fx.set_ylabel("noise-free rig return (mean +- s.e.)")
         fx.set_title("test flights of checkpoints")
         fx.grid(alpha=0.3)
         fx.legend(fontsize=8)
