@@ -4,7 +4,8 @@
 # weaker battery, slower servos), so sim and "real" differ on purpose. The arms of the study set
 # replay.source_fractions (and actors.num_actors) on the command line: see deploy/policies/RESULTS.md.
 # The study's arms before 2026-12-17 ran without a tilt limit in the sim, which the rig has (80 deg); the
-# 2026-12-17 arm added --set env.kwargs.goal.max_tilt_deg=80 (RESULTS.md, "From the tilt-limited sim policy").
+# 2026-12-17 arms add --set env.kwargs.goal.max_tilt_deg=80. The recipe that met the goal (25 % real, actor lr
+# 1e-5, from MAV-StringClimb-v0-5hz-tilt80): RESULTS.md, "Keeping the sim prior, after the MDP fix".
 env:
   id: tether/MAV-StringClimb-v0
   kwargs:
