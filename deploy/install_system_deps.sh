@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Install the Debian packages the hardware actor's tests need: ROS 1 (roscore, rospy, message_filters,
 # geometry_msgs) for the mocap bridge, msgpack for the system Python that runs it, the AVR toolchain for
-# the firmware, and simavr. Idempotent and non-interactive: exits at once when everything is installed.
+# the firmware, simavr, and iproute2 (`ip netns`, veth pairs, a bridge) for the cluster test.
+# Idempotent and non-interactive: exits at once when everything is installed.
 set -euo pipefail
 
 PACKAGES=(
   ros-core python3-rospy python3-message-filters python3-geometry-msgs python3-msgpack
-  gcc-avr avr-libc binutils-avr simavr
+  gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev pkg-config
+  iproute2
 )
 
 missing=()

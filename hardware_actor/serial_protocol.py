@@ -2,7 +2,8 @@
 
 Every frame is ``A5 5A | type u8 | seq u16le | payload | crc16 u16le``; the CRC is CRC-16/CCITT-FALSE over
 type, seq and payload. A command (``0x01``) carries 4 x uint16 PPM in microseconds; telemetry (``0x81``)
-echoes the last accepted seq, the applied PPM, a flags byte and the firmware's rejected-frame count.
+echoes the last applied seq, the applied PPM, a flags byte, the firmware's count of malformed frames
+(``rejected``) and of valid frames it did not apply (``refused``: latched failsafe or an old seq).
 The constants mirror ``firmware/src/rig_core.h``; the tests check both ends agree byte for byte.
 """
 
@@ -17,12 +18,13 @@ TYPE_COMMAND = 0x01
 TYPE_TELEMETRY = 0x81
 HEADER = struct.Struct("<2sBH")
 COMMAND_PAYLOAD = struct.Struct("<4H")
-TELEMETRY_PAYLOAD = struct.Struct("<4HBH")
+TELEMETRY_PAYLOAD = struct.Struct("<4HBHH")
 CRC = struct.Struct("<H")
 PAYLOAD_BY_TYPE = {TYPE_COMMAND: COMMAND_PAYLOAD, TYPE_TELEMETRY: TELEMETRY_PAYLOAD}
 FRAME_LEN = {t: HEADER.size + p.size + CRC.size for t, p in PAYLOAD_BY_TYPE.items()}
 FLAG_FAILSAFE = 0x01
 FLAG_EVER_VALID = 0x02
+FLAG_WDT_RESET = 0x04
 PPM_MIN, PPM_MAX = 1100, 1900
 
 
@@ -41,16 +43,18 @@ class CommandFrame:
 
 @dataclass(frozen=True)
 class Telemetry:
-    """The Arduino's acknowledgement: last accepted seq, applied PPM, watchdog flags, rejected count."""
+    """The Arduino's report: last applied seq, applied PPM, flags, malformed and refused frame counts."""
 
     last_seq: int
     ppm: tuple[int, int, int, int]
     flags: int
     rejected: int
+    refused: int = 0
 
     @property
     def failsafe(self) -> bool:
-        """True while the firmware watchdog holds the failsafe outputs."""
+        """True while the firmware holds the failsafe outputs (boot, or its watchdog expired), latched
+        until a re-arm frame (a command at exactly the failsafe pose)."""
         return bool(self.flags & FLAG_FAILSAFE)
 
 
@@ -72,7 +76,8 @@ def encode_command(seq: int, ppm: tuple[int, int, int, int] | list[int]) -> byte
 
 def encode_telemetry(t: Telemetry) -> bytes:
     """Encode a telemetry frame (what the firmware sends; used by tests and tools)."""
-    return _frame(TYPE_TELEMETRY, t.last_seq, TELEMETRY_PAYLOAD.pack(*t.ppm, t.flags, t.rejected))
+    payload = TELEMETRY_PAYLOAD.pack(*t.ppm, t.flags, t.rejected, t.refused)
+    return _frame(TYPE_TELEMETRY, t.last_seq, payload)
 
 
 def _parse(frame_type: int, seq: int, payload: bytes) -> Frame | None:
@@ -81,8 +86,8 @@ def _parse(frame_type: int, seq: int, payload: bytes) -> Frame | None:
         if any(not PPM_MIN <= v <= PPM_MAX for v in ppm):
             return None
         return CommandFrame(seq, ppm)
-    *ppm, flags, rejected = TELEMETRY_PAYLOAD.unpack(payload)
-    return Telemetry(seq, tuple(ppm), flags, rejected)
+    *ppm, flags, rejected, refused = TELEMETRY_PAYLOAD.unpack(payload)
+    return Telemetry(seq, tuple(ppm), flags, rejected, refused)
 
 
 @dataclass

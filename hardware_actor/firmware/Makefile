@@ -1,6 +1,7 @@
 # Build the rig firmware for the ATmega328P (avr-gcc) and the same pure core as a host shared library.
 #   make            -> $(BUILD)/rig_firmware.elf, .hex and the size report
 #   make host       -> $(BUILD)/librigcore.so (gcc), loaded by hardware_actor.firmware.host via ctypes
+#   make simavr     -> $(BUILD)/rig_simavr (gcc, libsimavr, libelf) and the ELF it runs (firmware/simavr.py)
 BUILD ?= build
 MCU ?= atmega328p
 F_CPU ?= 16000000UL
@@ -12,10 +13,11 @@ EXTRA_CFLAGS ?=
 WARN = -Wall -Wextra -Werror -std=c99 $(EXTRA_CFLAGS)
 CORE = src/rig_core.c src/rig_core.h
 
-.PHONY: all avr host clean
+.PHONY: all avr host simavr clean
 all: avr
 avr: $(BUILD)/rig_firmware.hex
 host: $(BUILD)/librigcore.so
+simavr: $(BUILD)/rig_simavr $(BUILD)/rig_firmware.elf
 
 $(BUILD):
 	mkdir -p $(BUILD)
@@ -29,6 +31,10 @@ $(BUILD)/rig_firmware.hex: $(BUILD)/rig_firmware.elf
 
 $(BUILD)/librigcore.so: $(CORE) | $(BUILD)
 	$(HOST_CC) $(WARN) -O2 -fPIC -shared -o $@ src/rig_core.c
+
+$(BUILD)/rig_simavr: harness/harness.c | $(BUILD)
+	$(HOST_CC) -Wall -Wextra -Werror -std=gnu99 -O2 $(shell pkg-config --cflags simavr) -o $@ $< \
+		$(shell pkg-config --libs simavr) -lelf
 
 clean:
 	rm -rf $(BUILD)

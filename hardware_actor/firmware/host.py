@@ -13,7 +13,8 @@ SCHEDULE_SLOTS = 10
 
 
 def build(build_dir: Path, target: str = "host") -> Path:
-    """Run ``make <target>`` into ``build_dir``; return the built artefact (``.so`` or ``.hex``).
+    """Run ``make <target>`` into ``build_dir``; return the built artefact (``.so``, the ``rig_simavr``
+    harness built from ``harness/harness.c`` or ``.hex``).
 
     Raises ``subprocess.CalledProcessError`` with the compiler output when the build fails.
     """
@@ -24,7 +25,7 @@ def build(build_dir: Path, target: str = "host") -> Path:
         capture_output=True,
         text=True,
     )
-    return build_dir / ("librigcore.so" if target == "host" else "rig_firmware.hex")
+    return build_dir / {"host": "librigcore.so", "simavr": "rig_simavr"}.get(target, "rig_firmware.hex")
 
 
 def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
@@ -40,6 +41,7 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
         "rig_flags": ([p], u8),
         "rig_last_seq": ([p], u16),
         "rig_rejected": ([p], u16),
+        "rig_refused": ([p], u16),
         "rig_core_size": ([], u16),
     }
     for name, (args, res) in signatures.items():
@@ -60,7 +62,8 @@ class FirmwareCore:
         self._lib.rig_init(self._state)
 
     def feed(self, data: bytes, now_ms: int) -> int:
-        """Feed received bytes at time ``now_ms``; return how many valid command frames they completed."""
+        """Feed received bytes at time ``now_ms``; return how many command frames they applied (a valid
+        frame can be refused: see :attr:`refused`)."""
         t, done = now_ms & 0xFFFFFFFF, 0
         for start in range(0, len(data), 0xFFFF):
             chunk = data[start : start + 0xFFFF]
@@ -94,7 +97,8 @@ class FirmwareCore:
 
     @property
     def failsafe(self) -> bool:
-        """True while the outputs are the failsafe values (boot, or watchdog expired)."""
+        """True while the outputs are the failsafe values (boot, or watchdog expired), latched until a
+        re-arm frame (a command at exactly the failsafe pose)."""
         return bool(self._lib.rig_flags(self._state) & FLAG_FAILSAFE)
 
     @property
@@ -106,3 +110,9 @@ class FirmwareCore:
     def rejected(self) -> int:
         """Frames the parser dropped (bad type, bad CRC, PPM out of range)."""
         return int(self._lib.rig_rejected(self._state))
+
+    @property
+    def refused(self) -> int:
+        """Valid frames not applied: latched failsafe (not the re-arm pose), or a seq not newer than the
+        last applied one (wrap-aware)."""
+        return int(self._lib.rig_refused(self._state))

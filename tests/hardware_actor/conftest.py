@@ -25,6 +25,12 @@ def firmware_build(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="session")
+def simavr_harness(firmware_build: Path) -> Path:
+    """Path of ``rig_simavr``, the simavr harness, built next to the ``rig_firmware.elf`` it runs."""
+    return build(firmware_build, "simavr")
+
+
+@pytest.fixture(scope="session")
 def firmware_lib(firmware_build: Path) -> Path:
     """Path of the host-built ``librigcore.so``."""
     return firmware_build / "librigcore.so"

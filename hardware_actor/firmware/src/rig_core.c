@@ -36,6 +36,7 @@ void rig_init(rig_core_t *core) {
     core->len = 0;
     core->last_seq = 0;
     core->rejected = 0;
+    core->refused = 0;
     core->last_valid_ms = 0;
     core->flags = 0;
     apply_failsafe(core);
@@ -71,19 +72,34 @@ static uint8_t frame_is_valid(const rig_core_t *core) {
     return 1;
 }
 
-static void apply_frame(rig_core_t *core, uint32_t now_ms) {
+static uint8_t is_rearm(const rig_core_t *core) {
+    for (uint8_t i = 0; i < RIG_CHANNELS; i++) {
+        if (get_u16(core->buf + RIG_HEADER_LEN + 2u * i) != failsafe_ppm[i]) return 0;
+    }
+    return 1;
+}
+
+/* Apply the buffered (valid) frame unless the latch or its sequence number forbids it. */
+static uint8_t apply_frame(rig_core_t *core, uint32_t now_ms) {
+    uint16_t seq = get_u16(core->buf + 3);
+    uint16_t ahead = (uint16_t)(seq - core->last_seq); /* 1..0x7FFF: newer, wrap-aware */
+    uint8_t allowed = (core->flags & RIG_FLAG_FAILSAFE) ? is_rearm(core) : (ahead != 0u && ahead < 0x8000u);
+    if (!allowed) {
+        core->refused++;
+        return RIG_FEED_REFUSED;
+    }
     for (uint8_t i = 0; i < RIG_CHANNELS; i++) core->channels[i] = get_u16(core->buf + RIG_HEADER_LEN + 2u * i);
-    core->last_seq = get_u16(core->buf + 3);
+    core->last_seq = seq;
     core->last_valid_ms = now_ms;
     core->flags = (uint8_t)((core->flags & ~RIG_FLAG_FAILSAFE) | RIG_FLAG_EVER_VALID);
+    return RIG_FEED_APPLIED;
 }
 
 uint8_t rig_feed(rig_core_t *core, uint8_t byte, uint32_t now_ms) {
-    if (!accept_byte(core, byte)) return 0;
+    if (!accept_byte(core, byte)) return RIG_FEED_NONE;
     if (frame_is_valid(core)) {
-        apply_frame(core, now_ms);
         core->len = 0;
-        return 1;
+        return apply_frame(core, now_ms);
     }
     /* bad frame: count it, then rescan the buffered bytes after the first sync byte */
     core->rejected++;
@@ -91,20 +107,25 @@ uint8_t rig_feed(rig_core_t *core, uint8_t byte, uint32_t now_ms) {
     uint8_t n = (uint8_t)(core->len - 1u);
     for (uint8_t i = 0; i < n; i++) rest[i] = core->buf[i + 1u];
     core->len = 0;
-    uint8_t completed = 0;
-    for (uint8_t i = 0; i < n; i++) completed |= rig_feed(core, rest[i], now_ms);
-    return completed;
+    uint8_t result = RIG_FEED_NONE;
+    for (uint8_t i = 0; i < n; i++) {
+        uint8_t r = rig_feed(core, rest[i], now_ms);
+        if (r != RIG_FEED_NONE) result = r;
+    }
+    return result;
 }
 
 uint16_t rig_feed_bytes(rig_core_t *core, const uint8_t *data, uint16_t len, uint32_t now_ms) {
-    uint16_t completed = 0;
-    for (uint16_t i = 0; i < len; i++) completed = (uint16_t)(completed + rig_feed(core, data[i], now_ms));
-    return completed;
+    uint16_t applied = 0;
+    for (uint16_t i = 0; i < len; i++) {
+        if (rig_feed(core, data[i], now_ms) == RIG_FEED_APPLIED) applied++;
+    }
+    return applied;
 }
 
 uint8_t rig_tick(rig_core_t *core, uint32_t now_ms) {
     uint8_t expired = (uint32_t)(now_ms - core->last_valid_ms) >= RIG_WATCHDOG_MS;
-    if (!(core->flags & RIG_FLAG_EVER_VALID) || expired) apply_failsafe(core);
+    if (expired) apply_failsafe(core);
     return (core->flags & RIG_FLAG_FAILSAFE) ? 1u : 0u;
 }
 
@@ -116,6 +137,7 @@ uint8_t rig_telemetry(const rig_core_t *core, uint8_t *out) {
     for (uint8_t i = 0; i < RIG_CHANNELS; i++) put_u16(out + RIG_HEADER_LEN + 2u * i, core->channels[i]);
     out[RIG_HEADER_LEN + 8u] = core->flags;
     put_u16(out + RIG_HEADER_LEN + 9u, core->rejected);
+    put_u16(out + RIG_HEADER_LEN + 11u, core->refused);
     put_u16(out + RIG_TELEMETRY_LEN - 2u, rig_crc16(out + 2, RIG_TELEMETRY_LEN - 4u));
     return RIG_TELEMETRY_LEN;
 }
@@ -135,4 +157,5 @@ uint16_t rig_channel(const rig_core_t *core, uint8_t index) { return core->chann
 uint8_t rig_flags(const rig_core_t *core) { return core->flags; }
 uint16_t rig_last_seq(const rig_core_t *core) { return core->last_seq; }
 uint16_t rig_rejected(const rig_core_t *core) { return core->rejected; }
+uint16_t rig_refused(const rig_core_t *core) { return core->refused; }
 uint16_t rig_core_size(void) { return (uint16_t)sizeof(rig_core_t); }
