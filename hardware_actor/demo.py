@@ -21,9 +21,10 @@ DEMO = "demo"
 
 @dataclass(frozen=True)
 class ClimbScript:
-    """A scripted climb: motors track ``vz_target_m_s`` proportionally, servos return to ``centre_us``."""
+    """A scripted climb: motors track ``vz_target_m_s`` proportionally, servos return to ``centre_us``;
+    ``step_us`` is the PPM step of an action of 1 (``MavConfig.ppm_step_us``)."""
 
-    zeta_us: float = 200.0
+    step_us: float = 200.0
     vz_target_m_s: float = 0.2
     gain: float = 2.0
     centre_us: float = 1500.0
@@ -32,7 +33,7 @@ class ClimbScript:
         """The action in [-1, 1]^4 for the raw observation (the normalised one is unused)."""
         action = np.empty(4)
         action[:2] = self.gain * (self.vz_target_m_s - obs_raw[VEL][2])
-        action[2:] = (self.centre_us - obs_raw[PPM][2:]) / self.zeta_us
+        action[2:] = (self.centre_us - obs_raw[PPM][2:]) / self.step_us
         return np.clip(action, -1.0, 1.0)
 
 

@@ -30,14 +30,14 @@ class ThrottleHold:
     """Moves the motor PPM toward ``throttle_us`` as fast as the action cast allows, then holds it."""
 
     def __init__(self, throttle_us: float, config: MavConfig | None = None) -> None:
-        action = (config or MavConfig()).action
-        self.target = np.array([throttle_us, throttle_us, *action.trim_us[2:]])
-        self.zeta = action.zeta_us
+        cfg = config or MavConfig()
+        self.target = np.array([throttle_us, throttle_us, *cfg.action.trim_us[2:]])
+        self.step_us = cfg.ppm_step_us
 
     def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
         """Actions for normalised observations (PPM at ``(obs - 1500) / 400``)."""
         ppm = 1500.0 + 400.0 * np.asarray(obs)[:, PPM]
-        return np.clip((self.target - ppm) / self.zeta, -1.0, 1.0).astype(np.float32)
+        return np.clip((self.target - ppm) / self.step_us, -1.0, 1.0).astype(np.float32)
 
 
 class UniformRandom:
@@ -61,7 +61,7 @@ class AttitudePD:
     def __init__(self, z_ref_m: float, config: MavConfig | None = None) -> None:
         self.cfg = config or MavConfig()
         self.norm = ObservationNormaliser(self.cfg)
-        self.z_ref, self.hover_us, self.zeta = z_ref_m, self.cfg.action.trim_us[0], self.cfg.action.zeta_us
+        self.z_ref, self.hover_us, self.step_us = z_ref_m, self.cfg.action.trim_us[0], self.cfg.ppm_step_us
         self.kz, self.kvz, self.kxy, self.kvxy, self.tilt_max = 45.0, 60.0, 0.15, 0.25, 0.3
         self.kp_roll, self.kd_roll, self.kp_pitch, self.kd_pitch = 40.0, 12.0, 400.0, 110.0
 
@@ -82,24 +82,23 @@ class AttitudePD:
         throttle = self.hover_us + self.kz * (self.z_ref - p[:, 2]) - self.kvz * v[:, 2]
         throttle /= np.maximum(body_z[:, 2], 0.5)
         target = np.stack([throttle + roll, throttle - roll, 1500.0 + pitch, 1500.0 + pitch], axis=1)
-        return np.clip((target - ppm) / self.zeta, -1.0, 1.0).astype(np.float32)
+        return np.clip((target - ppm) / self.step_us, -1.0, 1.0).astype(np.float32)
 
 
-def free_flight_hold(rates_hz: list[float], *, episodes: int, seed: int) -> dict[str, float]:
-    """The PD's fraction of 10 s free-flight episodes held (no termination), per rate, nominal and DR."""
+def free_flight_hold(
+    rates_hz: list[float], *, episodes: int, seed: int, action: dict | None = None
+) -> dict[str, float]:
+    """The PD's fraction of 10 s free-flight episodes held (no termination), per rate, nominal and DR, with
+    ``action`` settings over the defaults (``envs.mav.config.PER_STEP_CAST``: the cast before 2026-12-18)."""
     depth = FreeFlightGoal().release_depth_m
     z_ref = MavConfig().room.anchor_m[2] - depth
     out = {}
     for hz in rates_hz:
+        config = {"control_hz": hz, "action": action or {}}
         for randomise in (False, True):
-            kwargs = {
-                "config": {"control_hz": hz},
-                "max_episode_steps": round(10 * hz),
-                "randomise": randomise,
-            }
-            result = evaluate(
-                FREE_FLIGHT_ID, AttitudePD(z_ref), episodes=episodes, seed=seed, env_kwargs=kwargs
-            )
+            kwargs = {"config": config, "max_episode_steps": round(10 * hz), "randomise": randomise}
+            pd = AttitudePD(z_ref, MavConfig.model_validate(config))
+            result = evaluate(FREE_FLIGHT_ID, pd, episodes=episodes, seed=seed, env_kwargs=kwargs)
             out[f"{hz:g}hz_{'randomised' if randomise else 'nominal'}"] = result.survival_rate
     return out
 

@@ -16,6 +16,8 @@ from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PositiveFloat, model_validator
 
+from envs.mav.envelope import ActionEnvelope
+
 NOMINAL_MASS_KG = 0.02985  # DelFly Nimble with markers; the thrust coefficients c1, c2 scale with mass / this
 
 
@@ -33,7 +35,7 @@ NonNeg = Annotated[float, Field(ge=0.0)]
 class FrozenConfig(BaseModel):
     """Base of every MAV config: immutable, unknown fields rejected."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class AirframeConfig(FrozenConfig):
@@ -120,20 +122,35 @@ Row4 = tuple[float, float, float, float]
 
 
 class ActionConfig(FrozenConfig):
-    """Action cast (report §4.3): ``PPM += zeta * a``, clipped; PPM -> actuators by a 4x4 mixing matrix.
+    """Action cast (report §4.3): ``PPM += step * a`` inside the action envelope; PPM -> actuators by a 4x4
+    mixing matrix.
+
+    ``envelope: rig`` (default) is the rig's envelope (:mod:`envs.mav.envelope`): the step is
+    ``min(zeta_us, max_rate_us_per_s / control_hz)``, PPM in whole us, no motor reversal without a hold,
+    exactly as the rig's safety layer enforces it. ``per_step`` is the cast the MAV policies shipped before
+    2026-12-18 were trained with: ``zeta_us`` per step at any rate, clipped, no reversal hold (so 2-10 x the
+    slew the rig allows at 10-50 Hz).
 
     ``mixing`` maps channel deviations from ``centre_us`` to actuator deviations (rows: left motor,
     right motor, left servo, right servo). ``trim_us`` is the initial PPM (wings flapping equally, servos
     centred): with the mixed matrix use e.g. ``(1690, 1500, 1500, 1500)``.
     """
 
+    envelope: Literal["rig", "per_step"] = "rig"
     zeta_us: PositiveFloat = 200.0
-    ppm_min_us: float = 1100.0
-    ppm_max_us: float = 1900.0
+    max_rate_us_per_s: PositiveFloat = 1000.0
+    ppm_min_us: int = 1100
+    ppm_max_us: int = 1900
     centre_us: float = 1500.0
     trim_us: Row4 = (1690.0, 1690.0, 1500.0, 1500.0)
     mixing: tuple[Row4, Row4, Row4, Row4] = DIRECT_MIXING
     latency_s: NonNeg = 0.02
+    # The firmware adopts a command at the start of its next PPM frame (22.5 ms), and the control clock and
+    # the frame clock drift against each other: each command waits a further 0..ppm_frame_s, a phase drawn
+    # per episode that walks by control_period mod ppm_frame_s each step, jittered by send_jitter_s (the
+    # laptop's timing). 0 = commands apply at once (the cast before 2026-12-18).
+    ppm_frame_s: NonNeg = 0.0225
+    send_jitter_s: NonNeg = 0.001
 
     @model_validator(mode="after")
     def _ranges(self) -> ActionConfig:
@@ -141,7 +158,28 @@ class ActionConfig(FrozenConfig):
             raise ValueError("need ppm_min_us < centre_us < ppm_max_us")
         if not all(self.ppm_min_us <= t <= self.ppm_max_us for t in self.trim_us):
             raise ValueError(f"trim_us must lie in [{self.ppm_min_us}, {self.ppm_max_us}]")
+        if self.envelope == "rig" and not all(float(t).is_integer() for t in self.trim_us):
+            raise ValueError(
+                "trim_us: the rig envelope moves in whole microseconds, so the trim must be whole"
+            )
         return self
+
+    def step_us(self, control_hz: float) -> float:
+        """The most a channel moves in one command at ``control_hz`` (an action of 1)."""
+        if self.envelope == "per_step":
+            return float(self.zeta_us)
+        return self.rig_envelope().step_us(1.0 / control_hz)
+
+    def rig_envelope(self) -> ActionEnvelope:
+        """The envelope these settings describe (range, slew) with the motor channels of ``mixing``: the
+        channels that reach a motor row."""
+        motors = tuple(j for j in range(4) if self.mixing[0][j] or self.mixing[1][j])
+        return ActionEnvelope(self.ppm_min_us, self.ppm_max_us, self.zeta_us, self.max_rate_us_per_s, motors)
+
+
+PER_STEP_CAST = {"envelope": "per_step", "ppm_frame_s": 0.0}
+"""The ``action`` settings of the cast before 2026-12-18 (200 us per step at any rate, no reversal hold,
+commands applied at once): every MAV policy shipped before that date was trained with it."""
 
 
 class DisturbanceConfig(FrozenConfig):
@@ -217,6 +255,11 @@ class MavConfig(FrozenConfig):
     randomisation: RandomisationConfig = RandomisationConfig()
 
     @property
+    def ppm_step_us(self) -> float:
+        """The most a PPM channel moves in one control period (an action of 1)."""
+        return self.action.step_us(self.control_hz)
+
+    @property
     def substeps(self) -> int:
         """Physics substeps per control period."""
         return round(1.0 / (self.control_hz * self.substep_s))
@@ -249,4 +292,4 @@ class MavConfig(FrozenConfig):
         """Whole control periods the longest possible action latency spans."""
         rnd = self.randomisation
         latency = max(self.action.latency_s, rnd.action_latency_s[1] if rnd.enabled else 0.0)
-        return round(latency / self.substep_s) // self.substeps
+        return round((latency + self.action.ppm_frame_s) / self.substep_s) // self.substeps

@@ -26,7 +26,7 @@ class GoalConfig(FrozenConfig):
     """Weights shared by every goal."""
 
     climb_weight: float = 1.0  # reward per m/s of upward velocity
-    wear_weight: NonNeg = 0.05  # penalty per zeta of |dPPM|, averaged over the 4 channels
+    wear_weight: NonNeg = 0.05  # penalty per full step (MavConfig.ppm_step_us) of |dPPM|, channel mean
     crash_penalty: NonNeg = 10.0  # on a safety termination (floor, ceiling, walls, tumbling)
     max_rate_rad_s: PositiveFloat = 40.0  # observed angular speed above this is an unsafe state
     # observed tilt (body z from world z) above this is unsafe; None: no limit. For training that will fly
@@ -133,7 +133,7 @@ def gate_height(cfg: MavConfig, goal: CylinderClimbGoal) -> float:
 
 
 def _common(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: GoalConfig) -> tuple[Terms, Array]:
-    wear = np.abs(obs[:, PPM] - prev_ppm).mean(axis=1) / cfg.action.zeta_us
+    wear = np.abs(obs[:, PPM] - prev_ppm).mean(axis=1) / cfg.ppm_step_us
     crash = unsafe(obs, cfg, goal.max_rate_rad_s, goal.max_tilt_deg)
     return {"r_wear": -goal.wear_weight * wear, "r_crash": -goal.crash_penalty * crash}, crash
 

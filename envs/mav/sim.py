@@ -56,9 +56,10 @@ class MavSim:
         self.params = MavParams.nominal(cfg, num_envs)
         self.state = MavState.zeros(num_envs)
         self.physics = MavPhysics(cfg, self.params, self.state)
-        self.cast = PpmCast(cfg.action)
+        self.cast = PpmCast(cfg.action, cfg.control_hz)
         self.mocap = MocapEstimator(num_envs, cfg.mocap)
         self.ppm = np.tile(self.cast.trim, (num_envs, 1))
+        self.ppm_delta = np.zeros((num_envs, 4))  # each channel's last change (the motor-reversal hold)
         self.wear = np.zeros((num_envs, 4))
         self._f_ss = np.zeros((2, num_envs))
         self._delta_cmd = np.zeros((2, num_envs))
@@ -66,6 +67,9 @@ class MavSim:
         self._history = np.zeros((depth, 4, num_envs))  # actuator targets (f_ss, delta_cmd) of past steps
         self._cols = np.arange(num_envs)
         self._rng = np.random.default_rng(0)
+        frame = cfg.action.ppm_frame_s
+        self._frame_phase = np.zeros(num_envs)  # where in its PPM frame each env's next command lands
+        self._frame_advance = (1.0 / cfg.control_hz / frame) % 1.0 if frame > 0 else 0.0
 
     def reset(self, rows: NDArray[np.bool_], rng: np.random.Generator, init: InitialState) -> None:
         """Redraw the parameters of ``rows`` and start them from ``init``; ``rng`` also drives mocap noise."""
@@ -76,6 +80,9 @@ class MavSim:
         p, q = (init.p, init.q) if init.hang_xy is None else self.hanging_pose(init.hang_xy, rows)
         s.p[:, rows], s.q[:, rows], s.v[:, rows], s.w[:, rows] = p, q, init.v, init.w
         self.ppm[rows] = init.ppm
+        self.ppm_delta[rows] = 0.0
+        if self.cfg.randomisation.enabled:
+            self._frame_phase[rows] = rng.uniform(0.0, 1.0, int(rows.sum()))
         self.wear[rows] = 0.0
         f_ss, delta_cmd = self._targets(self.ppm)
         self._f_ss[:, rows], self._delta_cmd[:, rows] = f_ss[:, rows], delta_cmd[:, rows]
@@ -95,14 +102,16 @@ class MavSim:
         several control periods.
         """
         cfg, p = self.cfg, self.params
-        new_ppm = self.cast.step(self.ppm, action)
-        self.wear += np.abs(new_ppm - self.ppm)
+        new_ppm = self.cast.step(self.ppm, self.ppm_delta, action)
+        self.ppm_delta = new_ppm - self.ppm
+        self.wear += np.abs(self.ppm_delta)
         self.ppm = new_ppm
         self._history = np.roll(self._history, 1, axis=0)
         self._history[0, :2], self._history[0, 2:] = self._targets(new_ppm)
         # each env switches once per period, at latency mod period, to the targets latency // period old
-        switch_at = p.action_latency % cfg.substeps
-        due = self._history[p.action_latency // cfg.substeps, :, self._cols].T
+        latency = p.action_latency + self._frame_wait()
+        switch_at = latency % cfg.substeps
+        due = self._history[latency // cfg.substeps, :, self._cols].T
         f_new, delta_new = due[:2], due[2:]
         last_switch = int(switch_at.max())
         every, n = cfg.mocap_every, self.num_envs
@@ -125,6 +134,21 @@ class MavSim:
         steps = cfg.substeps
         weight = p.mass * cfg.gravity_m_s2
         return StepStats(t_sum / steps, t_max, taut / steps, lift / (steps * weight))
+
+    def _frame_wait(self) -> NDArray[np.int64]:
+        """Substeps each env's command waits for its PPM frame now; then walk the phase one period on."""
+        frame = self.cfg.action.ppm_frame_s
+        if frame <= 0:
+            return np.zeros(self.num_envs, np.int64)
+        wait = np.rint(self._frame_phase * frame / self.cfg.substep_s).astype(np.int64)
+        jitter = self._rng.uniform(-1.0, 1.0, self.num_envs) * self.cfg.action.send_jitter_s / frame
+        self._frame_phase = (self._frame_phase + self._frame_advance + jitter) % 1.0
+        return wait
+
+    def action_latency_s(self) -> Array:
+        """Each env's action latency for its next command (s): its own plus the PPM-frame wait."""
+        frame_wait = np.rint(self._frame_phase * self.cfg.action.ppm_frame_s / self.cfg.substep_s)
+        return (self.params.action_latency + frame_wait) * self.cfg.substep_s
 
     def observe_raw(self) -> Array:
         """The 23 raw observation values ``(N, 23)``: delayed mocap estimates and the current PPM."""

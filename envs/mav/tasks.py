@@ -41,6 +41,8 @@ def release_start(sim: MavSim, goal: FreeFlightGoal, n: int, rng: np.random.Gene
     w = rng.uniform(-goal.rate_rad_s, goal.rate_rad_s, size=(3, n))
     jitter = rng.uniform(-goal.ppm_spread_us, goal.ppm_spread_us, size=(n, 4))
     ppm = np.clip(sim.cast.trim + jitter, sim.cast.lo, sim.cast.hi)
+    if sim.cast.envelope is not None:  # the rig's PPM is whole microseconds
+        ppm = np.rint(ppm)
     return InitialState(p, q, np.zeros((3, n)), w, ppm)
 
 

@@ -5,14 +5,24 @@ from __future__ import annotations
 import numpy as np
 
 from deploy.policies.mav_baselines import ThrottleHold, free_flight_hold
-from envs.mav.config import MavConfig
+from envs.mav.config import PER_STEP_CAST, MavConfig
 
 
-def test_pd_holds_free_flight_at_50_hz_but_not_at_5_hz():
-    rates = free_flight_hold([5.0, 50.0], episodes=8, seed=0)
+def test_pd_holds_free_flight_at_50_hz_but_not_at_5_hz_in_the_older_cast():
+    """The reading before the shared envelope: 200 us per step at any rate (10 000 us/s at 50 Hz)."""
+    rates = free_flight_hold([5.0, 50.0], episodes=8, seed=0, action=PER_STEP_CAST)
     assert rates["50hz_nominal"] >= 0.75, rates  # 95 % over 40 episodes when measured
     assert rates["5hz_nominal"] == 0.0, rates  # the unstable hover mode outruns a 0.2 s period
     assert set(rates) == {"5hz_nominal", "5hz_randomised", "50hz_nominal", "50hz_randomised"}
+
+
+def test_the_rigs_envelope_takes_the_pds_authority_at_10_hz():
+    """Inside the rig's 1000 us/s the same PD holds no free flight at 10 Hz, where the older cast (2000 us/s
+    there) held 6 of 8; at 50 Hz it still holds some."""
+    rig = free_flight_hold([10.0, 50.0], episodes=8, seed=0)
+    older = free_flight_hold([10.0], episodes=8, seed=0, action=PER_STEP_CAST)
+    assert rig["10hz_nominal"] == 0.0 and older["10hz_nominal"] >= 0.5, (rig, older)
+    assert rig["50hz_nominal"] >= 0.5, rig  # 5 of 8 when measured (inside the envelope, with the PPM frame)
 
 
 def test_throttle_hold_moves_the_motors_toward_its_target_and_the_servos_to_trim():
@@ -20,6 +30,7 @@ def test_throttle_hold_moves_the_motors_toward_its_target_and_the_servos_to_trim
     obs = np.zeros((1, 23), np.float32)  # normalised PPM 0 = 1500 us on every channel
     action = ThrottleHold(1750.0, cfg).act(obs)
     assert action[0, 0] == action[0, 1] == 1.0  # 250 us to go: the full 200 us step
-    np.testing.assert_allclose(
-        action[0, 2:], (np.array(cfg.action.trim_us[2:]) - 1500.0) / cfg.action.zeta_us
-    )
+    np.testing.assert_allclose(action[0, 2:], (np.array(cfg.action.trim_us[2:]) - 1500.0) / cfg.ppm_step_us)
+    fast = MavConfig(control_hz=50.0)  # 20 us a step in the rig's envelope: 50 us to go saturates
+    assert ThrottleHold(1550.0, fast).act(obs)[0, 0] == 1.0
+    assert ThrottleHold(1510.0, fast).act(obs)[0, 0] == 0.5

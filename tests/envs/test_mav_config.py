@@ -70,26 +70,33 @@ actions = arrays(np.float64, (6, 3, 4), elements=st.floats(-1e6, 1e6, allow_nan=
 
 
 @settings(max_examples=60, deadline=None)
-@given(actions=actions, zeta=st.floats(1.0, 800.0), mixed=st.booleans())
+@given(
+    actions=actions, zeta=st.floats(1.0, 800.0), mixed=st.booleans(), hz=st.sampled_from([5.0, 10.0, 50.0]),
+    envelope=st.sampled_from(["rig", "per_step"]),
+)  # fmt: skip
 def test_ppm_rate_limited_and_in_range_whatever_the_action(
-    actions: np.ndarray, zeta: float, mixed: bool
+    actions: np.ndarray, zeta: float, mixed: bool, hz: float, envelope: str
 ) -> None:
-    cfg = ActionConfig(zeta_us=zeta, mixing=MIXED_MIXING if mixed else ActionConfig().mixing)
-    cast = PpmCast(cfg)
-    ppm = np.tile(cast.trim, (3, 1))
+    cfg = ActionConfig(
+        envelope=envelope, zeta_us=zeta, mixing=MIXED_MIXING if mixed else ActionConfig().mixing
+    )
+    cast = PpmCast(cfg, hz)
+    step = zeta if envelope == "per_step" else min(zeta, 1000.0 / hz)
+    assert cast.step_us == pytest.approx(step)
+    ppm, delta = np.tile(cast.trim, (3, 1)), np.zeros((3, 4))
     for a in actions:
-        new = cast.step(ppm, a)
-        assert np.all(np.abs(new - ppm) <= zeta + 1e-9)
+        new = cast.step(ppm, delta, a)
+        assert np.all(np.abs(new - ppm) <= step + 1e-9)
         assert np.all((new >= 1100.0) & (new <= 1900.0))
         act = cast.actuators_us(new)
         assert np.all((act >= 1100.0) & (act <= 1900.0))
-        ppm = new
+        ppm, delta = new, new - ppm
 
 
 def test_ppm_cast_rejects_non_finite_and_mixes() -> None:
-    cast = PpmCast(ActionConfig(mixing=MIXED_MIXING, trim_us=(1690.0, 1500.0, 1500.0, 1500.0)))
+    cast = PpmCast(ActionConfig(mixing=MIXED_MIXING, trim_us=(1690.0, 1500.0, 1500.0, 1500.0)), 5.0)
     with pytest.raises(ValueError, match="non-finite"):
-        cast.step(np.tile(cast.trim, (1, 1)), np.array([[np.nan, 0, 0, 0]]))
+        cast.step(np.tile(cast.trim, (1, 1)), np.zeros((1, 4)), np.array([[np.nan, 0, 0, 0]]))
     act = cast.actuators_us(np.array([[1690.0, 1550.0, 1600.0, 1450.0]]))[0]
     np.testing.assert_allclose(act, [1740.0, 1640.0, 1550.0, 1650.0])
     np.testing.assert_allclose(cast.actuators_us(cast.channels_for_motor_fraction(0.5)[None]), [[1500.0] * 4])

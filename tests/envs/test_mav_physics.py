@@ -27,7 +27,7 @@ def make(n: int = 1, cfg: MavConfig = CFG) -> MavPhysics:
 
 def targets_for_ppm(ph: MavPhysics, ppm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Actuator targets for channel values ``ppm`` (n, 4), motors set to their steady state."""
-    cast = PpmCast(CFG.action)
+    cast = PpmCast(CFG.action, CFG.control_hz)
     act = cast.actuators_us(ppm)
     f_ss, delta_cmd = ph.targets(cast.motor_fraction(act), cast.servo_fraction(act))
     ph.state.f[:] = f_ss

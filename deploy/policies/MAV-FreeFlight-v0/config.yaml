@@ -17,6 +17,8 @@ env:
       climb_weight: 0.0
     max_episode_steps: 50           # 10 s at 5 Hz
     config:
+      action: {envelope: per_step, ppm_frame_s: 0.0}  # as trained, before 2026-12-18: 200 us/step,
+      # no reversal hold, commands applied at once (no PPM-frame wait)
       control_hz: 5.0
 agent:
   algo: td3

@@ -5,6 +5,9 @@
 env:
   id: tether/MAV-StringClimb-v0
   kwargs:
+    config:
+      action: {envelope: per_step, ppm_frame_s: 0.0}  # as trained, before 2026-12-18: 200 us/step,
+      # no reversal hold, commands applied at once (no PPM-frame wait)
     max_episode_steps: 150          # 30 s at 5 Hz
     goal:
       max_tilt_deg: 80              # the rig's safety tilt: the episode ends (crash) where the rig's would

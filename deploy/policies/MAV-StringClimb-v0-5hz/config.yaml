@@ -8,6 +8,9 @@
 env:
   id: tether/MAV-StringClimb-v0
   kwargs:
+    config:
+      action: {envelope: per_step, ppm_frame_s: 0.0}  # as trained, before 2026-12-18: 200 us/step,
+      # no reversal hold, commands applied at once (no PPM-frame wait)
     max_episode_steps: 150          # 30 s at 5 Hz
 agent:
   algo: td3

@@ -13,6 +13,8 @@ env:
     randomise: false
     max_episode_steps: 100
     config:
+      action: {envelope: per_step, ppm_frame_s: 0.0}  # as trained, before 2026-12-18: 200 us/step,
+      # no reversal hold, commands applied at once (no PPM-frame wait)
       control_hz: 5.0
     goal:
       hover_weight: 4.0

@@ -13,6 +13,8 @@ env:
     randomise: false
     max_episode_steps: 200          # 20 s at 10 Hz
     config:
+      action: {envelope: per_step, ppm_frame_s: 0.0}  # as trained, before 2026-12-18: 200 us/step,
+      # no reversal hold, commands applied at once (no PPM-frame wait)
       control_hz: 10.0
 agent:
   algo: td3
