@@ -64,6 +64,11 @@ def add_rig_commands(sub: Any) -> None:
     fly.add_argument("--firmware-lib", type=Path)
     fly.add_argument("--time-scale", type=float, default=1.0, help="emulator only: as rig emulate's")
     fly.set_defaults(func=_fly)
+    faults = actions.add_parser("faults", help="fly the fault matrix on the emulator and print it")
+    faults.add_argument("--rows", nargs="+", metavar="ROW", help="some rows only (default: all)")
+    faults.add_argument("--firmware-lib", type=Path)
+    faults.add_argument("--json", action="store_true", help="one JSON object per row instead of the table")
+    faults.set_defaults(func=_faults)
 
 
 def _emulate(args: argparse.Namespace) -> int:
@@ -115,12 +120,18 @@ def _record(args: argparse.Namespace) -> int:
     )
     estop = EStop(args.stop_file or default_stop_file())
     spool = TransitionSpool(args.out, DEMO)
+    if damage := spool.damage():
+        print(damage)
     with estop.on_sigint(), open_rig(
         ports, args.task, estop, confirm=cli_confirm, auto_reset=args.auto_reset,
         max_episode_steps=args.max_steps,
     ) as rig:  # fmt: skip
-        act = ClimbScript(rig.env.cfg.action.zeta_us)
-        reports = fly_to_spool(rig.env, act, spool, args.episodes, source=DEMO)
+        act = ClimbScript(rig.env.cfg.ppm_step_us)
+        numbers = iter(range(1, args.episodes + 1))
+        reports = fly_to_spool(
+            rig.env, act, spool, args.episodes, source=DEMO,
+            on_episode=lambda report: print(report.line(next(numbers)), flush=True),
+        )  # fmt: skip
     spool.close()
     steps = sum(r.steps for r in reports)
     print(f"recorded {len(reports)} episodes, {steps} demo transitions in {args.out}")
@@ -150,3 +161,26 @@ def _fly(args: argparse.Namespace) -> int:
     except (CheckpointError, FileExistsError, ValueError) as e:
         raise SystemExit(f"tether rig fly: {e}") from None
     return 0
+
+
+def _faults(args: argparse.Namespace) -> int:
+    import json
+
+    from deploy.rig_faults import ROWS, run_rows, table
+
+    unknown = sorted(set(args.rows or []) - set(ROWS))
+    if unknown:
+        raise SystemExit(f"tether rig faults: unknown rows {unknown}; the rows are {sorted(ROWS)}")
+    rows = run_rows(args.rows, args.firmware_lib)
+    if args.json:
+        for r in rows:
+            print(
+                json.dumps(
+                    {"fault": r.fault, "expected": r.expected, "observed": r.observed, "passed": r.passed}
+                )
+            )
+    else:
+        print(table(rows))
+    failed = [r.fault for r in rows if not r.passed]
+    print(f"{len(rows) - len(failed)} of {len(rows)} rows pass" + (f"; failed: {failed}" if failed else ""))
+    return 1 if failed else 0

@@ -82,10 +82,11 @@ def fly_checkpoint(
         ports = replace(ports, emulated_mav=plan.emulated_mav)
     say(f"flying {name} ({plan.env_id}, {plan.env_config.control_hz:g} Hz) from {checkpoint}, no noise")
     spool, episode_log = TransitionSpool(out, FLY_ACTOR_ID), EpisodeLog(log_path)
+    if damage := spool.damage():
+        say(damage)
 
     def logged(report: EpisodeReport) -> None:
-        n = episode_log.append(report)["episode"]
-        say(f"episode {n}: {report.steps} steps, return {report.reward:.2f}, safety {report.safety}")
+        say(report.line(episode_log.append(report)["episode"]))
 
     try:
         with open_rig(

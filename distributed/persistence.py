@@ -1,10 +1,11 @@
 """Append-only segment files that make a replay shard survive its own death.
 
-Each inserted batch is one record: ``b"TRB1" | u32 length | u32 crc32 | msgpack payload``. Records are
-written unbuffered (so a process crash loses nothing already inserted) and fsynced at most every
-``interval_s`` (so a machine crash loses at most that interval). A torn or corrupt record at the tail of
-a segment (a crash mid-write) is detected by length/CRC, reported, and skipped. ``pruned.json`` keeps
-the rows of the segments deleted because the rings had overwritten them, so a restored shard still
+Each inserted batch is one :mod:`learner.records` record with meta ``task`` (and ``key``, its idempotency
+key, if any). Records are written unbuffered (so a process crash loses nothing already inserted) and
+fsynced at most every ``interval_s`` (so a machine crash loses at most that interval). On restore a
+damaged record (bad magic, length, CRC or payload) is counted in ``corrupt_records``, logged with its file
+and offset and skipped; every intact record after it in the segment is still restored. ``pruned.json``
+keeps the rows of the segments deleted because the rings had overwritten them, so a restored shard still
 knows how many rows it was ever given.
 """
 
@@ -13,49 +14,40 @@ from __future__ import annotations
 import json
 import logging
 import os
-import struct
+import re
 import time
-import zlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-import msgpack
-import numpy as np
-
+from learner import records
 from learner.batch import TransitionBatch
+from learner.records import HEADER
 
+__all__ = ["HEADER", "SegmentLog", "decode_payload", "encode_record"]
 log = logging.getLogger(__name__)
-MAGIC = b"TRB1"
-HEADER = struct.Struct("<4sII")
-MAX_RECORD = 256 * 1024 * 1024
-_ALLOWED_KINDS = set("biuf")
+SEGMENT_NAME = re.compile(r"segment-\d{6,}\.trb")
 
 
 def encode_record(task: str, batch: TransitionBatch, key: str | None = None) -> bytes:
     """Serialise one batch of ``task`` (and its idempotency ``key``, if any) as a framed record."""
-    arrays = {
-        k: [v.dtype.str, list(v.shape), np.ascontiguousarray(v).tobytes()] for k, v in batch.arrays().items()
-    }
-    obj = {"task": task, "source": batch.source, "actor_id": batch.actor_id, "arrays": arrays}
-    if key is not None:
-        obj["key"] = key
-    payload = msgpack.packb(obj, use_bin_type=True)
-    return HEADER.pack(MAGIC, len(payload), zlib.crc32(payload)) + payload
+    return records.encode(batch, {"task": task} if key is None else {"task": task, "key": key})
 
 
 def decode_payload(payload: bytes) -> tuple[str, TransitionBatch, str | None]:
     """Parse a record payload into ``(task, batch, key)`` (``key`` is None in records written without
-    one); raises ``ValueError`` on anything but plain numeric arrays."""
-    obj = msgpack.unpackb(payload, raw=False)
-    arrays = {}
-    for name, (dtype_str, shape, data) in obj["arrays"].items():
-        dt = np.dtype(dtype_str)
-        if dt.kind not in _ALLOWED_KINDS:
-            raise ValueError(f"refusing dtype {dt} for {name}")
-        arrays[name] = np.frombuffer(data, dtype=dt).reshape(shape).copy()
-    batch = TransitionBatch(source=obj["source"], actor_id=obj["actor_id"], **arrays)
-    return obj["task"], batch, obj.get("key")
+    one); raises ``ValueError`` on anything but a replay record of plain numeric arrays."""
+    batch, meta = records.decode(payload)
+    task, key = _task_and_key(meta)
+    return task, batch, key
+
+
+def _task_and_key(meta: Mapping[str, Any]) -> tuple[str, str | None]:
+    task, key = meta.get("task"), meta.get("key")
+    if not isinstance(task, str) or not (key is None or isinstance(key, str)):
+        raise ValueError(f"not a replay record: task {task!r}, key {key!r}")
+    return task, key
 
 
 @dataclass
@@ -73,6 +65,7 @@ class SegmentLog:
         self.segment_rows, self.interval_s = segment_rows, interval_s
         self.segments: list[_Segment] = []
         self.corrupt_records = 0
+        self.stray_files: list[str] = []
         self._file = None
         self._rows_in_current = 0
         self._last_sync = time.monotonic()
@@ -93,6 +86,10 @@ class SegmentLog:
         """Yield ``(task, batch, key)`` of every intact record on disk, oldest first (call once, before
         appending)."""
         for path in sorted(self.dir.glob("segment-*.trb")):
+            if not SEGMENT_NAME.fullmatch(path.name):  # not one this log wrote: leave it, never extend it
+                log.warning("replay log %s: ignoring %s (not a segment-NNNNNN.trb name)", self.dir, path.name)
+                self.stray_files.append(path.name)
+                continue
             seg = _Segment(path)
             self.segments.append(seg)
             for task, batch, key in self._read(path):
@@ -101,26 +98,21 @@ class SegmentLog:
                 yield task, batch, key
 
     def _read(self, path: Path) -> Iterator[tuple[str, TransitionBatch, str | None]]:
-        data = path.read_bytes()
-        pos = 0
-        while pos < len(data):
-            if len(data) - pos < HEADER.size:
-                self._corrupt(path, pos, "truncated header")
-                return
-            magic, length, crc = HEADER.unpack_from(data, pos)
-            payload = data[pos + HEADER.size : pos + HEADER.size + length]
-            if magic != MAGIC or length > MAX_RECORD or len(payload) != length or zlib.crc32(payload) != crc:
-                self._corrupt(path, pos, "bad magic, length or CRC")
-                return
+        for item in records.scan(path.read_bytes()):
+            if isinstance(item, records.Damage):
+                why = f"torn tail: {item.reason}" if item.tail else item.reason
+                self._corrupt(path, item.offset, item.size, why)
+                continue
             try:
-                yield decode_payload(payload)
-            except (ValueError, KeyError, TypeError, msgpack.UnpackException) as e:
-                self._corrupt(path, pos, f"undecodable payload ({e})")
-            pos += HEADER.size + length
+                task, key = _task_and_key(item.meta)
+            except ValueError as e:
+                self._corrupt(path, item.offset, item.size, str(e))
+                continue
+            yield task, item.batch, key
 
-    def _corrupt(self, path: Path, pos: int, why: str) -> None:
+    def _corrupt(self, path: Path, offset: int, size: int, why: str) -> None:
         self.corrupt_records += 1
-        log.warning("replay segment %s: %s at byte %d; the rest of this segment is skipped", path, why, pos)
+        log.warning("replay segment %s: %d bytes skipped at offset %d (%s)", path, size, offset, why)
 
     def append(self, task: str, batch: TransitionBatch, key: str | None = None) -> None:
         """Write one batch (with its idempotency ``key``); fsync if the interval has passed; rotate

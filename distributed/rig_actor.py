@@ -36,9 +36,11 @@ from hardware_actor.actor import EpisodeReport, HardwareActor
 from hardware_actor.clock import RigClock
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
 from hardware_actor.episode_log import EpisodeLog
+from hardware_actor.estop import EStop, default_stop_file
 from hardware_actor.firmware.host import build
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.rig_env import RigEnv, RigStopped
+from hardware_actor.safety import SafetyLimits
 from hardware_actor.serial_link import SerialLink
 from hardware_actor.spool import SpoolRecord, SpoolSender, TransitionSpool
 from learner.batch import PolicyWeights
@@ -69,9 +71,12 @@ class RigActor:
     ) -> None:  # fmt: skip
         torch.set_num_threads(1)
         self.task_name, self.rig, self.shard, self.store = task.task_name, rig, shard, store
-        self._stop, self._go, self._lock = threading.Event(), threading.Event(), threading.Lock()
+        self.stop_file = Path(rig.stop_file) if rig.stop_file else default_stop_file()
+        self.estop = EStop(self.stop_file)  # tether rig stop on this machine, or stop() from the driver
+        self._go, self._lock = threading.Event(), threading.Lock()
         self._thread: threading.Thread | None = None
         self.error: str | None = None
+        self.estopped: str | None = None  # why the e-stop file stopped the flying
         self.episodes, self.steps, self.trips = 0, 0, Counter[str]()
         self.last: EpisodeReport | None = None
         self._parts = contextlib.ExitStack()
@@ -82,24 +87,26 @@ class RigActor:
             raise
 
     def _open(self, task: TaskConfig, seed: int, rerun_cfg: RerunConfig | None) -> HardwareActor:
-        rig, parts = self.rig, self._parts
-        mocap = parts.enter_context(UdpMocapSource(port=0 if rig.emulate else rig.mocap_port))
+        rig, parts, clock = self.rig, self._parts, RigClock(self.rig.time_scale)
+        mocap = parts.enter_context(UdpMocapSource(port=0 if rig.emulate else rig.mocap_port, clock=clock))
         port, self._emulator = rig.serial_port, None
         if rig.emulate:
             lib = build(Path(parts.enter_context(tempfile.TemporaryDirectory(prefix="tether-rigfw-"))))
             emu_cfg = EmulatorConfig(mocap.address, rig.emulated_mav(), seed=seed, time_scale=rig.time_scale)
             self._emulator = parts.enter_context(RigEmulator(emu_cfg, lib))
             port = self._emulator.arduino.slave_path
-        link = SerialLink(port)
+        link = SerialLink(port, clock=clock, telemetry_timeout_s=rig.telemetry_timeout_s())
         parts.callback(link.close)
         mav = MavConfig.model_validate(task.env.kwargs.get("config") or {})
         env = RigEnv(
             task.env.id, link, mocap, config=mav, goal=task.env.kwargs.get("goal"), confirm=self._confirmed,
-            auto_reset=rig.auto_reset, estop=self._stop.is_set, max_episode_steps=rig.max_episode_steps,
-            clock=RigClock(rig.time_scale),
+            auto_reset=rig.auto_reset, estop=self.estop, max_episode_steps=rig.max_episode_steps, clock=clock,
+            limits=SafetyLimits(stale_s=rig.stale_mocap_s()),
         )  # fmt: skip
         spool = TransitionSpool(Path(rig.spool_dir), rig.actor_id)
         parts.callback(spool.close)
+        if damage := spool.damage():
+            log.warning(damage)
         self._episode_log = parts.enter_context(EpisodeLog(Path(rig.spool_dir) / "episodes.jsonl"))
         self.episodes, self.steps = self._episode_log.episodes, self._episode_log.steps  # a resumed run
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
@@ -151,7 +158,7 @@ class RigActor:
     def _fly(self) -> None:
         try:
             self.hw.refresh_weights()  # the first episode already flies the learner's newest weights
-            while not self._stop.is_set() and self.episodes < (self.rig.max_episodes or float("inf")):
+            while not self.estop() and self.episodes < (self.rig.max_episodes or float("inf")):
                 report = self.hw.run_episode()
                 with self._lock:
                     self.episodes, self.steps = self.episodes + 1, self.steps + report.steps
@@ -164,6 +171,9 @@ class RigActor:
         except Exception as exc:  # reported by status; a human decides when to fly again
             log.exception("rig episodes stopped")
             self.error = f"{type(exc).__name__}: {exc}"
+        if self.stop_file.exists():
+            self.estopped = f"{self.stop_file} exists (re-arm with: tether rig stop --clear)"
+            log.warning("rig %s stopped by the e-stop: %s", self.rig.actor_id, self.estopped)
 
     def start(self) -> dict[str, Any]:
         """Start flying episodes in a thread (once); returns :meth:`status`."""
@@ -177,7 +187,8 @@ class RigActor:
         self._go.set()
 
     def status(self) -> dict[str, Any]:
-        """Episodes, steps, safety trips and interventions, weight version, spool delivery, error."""
+        """Episodes, steps, safety trips and interventions, link faults, weight version, whether it holds
+        idle for an unreachable learner, spool delivery and damage, error."""
         with self._lock:
             return {
                 "actor_id": self.rig.actor_id,
@@ -186,19 +197,23 @@ class RigActor:
                 "steps": self.steps,
                 "safety_trips": dict(self.trips),
                 "interventions": dict(self.hw.env.safety.interventions),
+                "link_faults": dict(self.hw.env.serial.faults),
+                "holding_for_learner": not self.hw.learner_reachable,
                 "version": self.hw.policy.version,
                 "pending": len(self.hw.spool.pending()),
+                "spool_corrupt": self.hw.spool.corrupt_records,
                 "sent": self.hw.sender.sent,
                 "send_failures": self.hw.sender.failures,
                 "last_episode": None if self.last is None else asdict(self.last),
                 "error": self.error,
+                "estop": self.estopped,
             }
 
     def stop(self, timeout_s: float = 10.0) -> dict[str, Any]:
         """E-stop (the episode ends within one period), deliver the spool, idle and close; within
         ``timeout_s`` overall. Returns the final :meth:`status` with ``drained``."""
         deadline = time.monotonic() + timeout_s
-        self._stop.set()
+        self.estop.trigger()
         if self._thread is not None:
             self._thread.join(timeout_s)
         drained = self.hw.sender.drain(max(0.0, deadline - time.monotonic()))

@@ -11,6 +11,7 @@ from actors.noise import NoiseConfig
 from envs.mav.config import MavConfig
 from hardware_actor.emulator.rig import emulator_config
 from hardware_actor.safety import SafetyLimits
+from hardware_actor.serial_link import TELEMETRY_TIMEOUT_S
 from hardware_actor.session import AUTO_RESET_ON_EMULATOR
 
 
@@ -48,7 +49,7 @@ def tilt_envelope_gap(task_name: str, env_kwargs: dict[str, Any]) -> str | None:
 class RigConfig(BaseModel):
     """One real MAV flying for one task. Paths and ports are on the machine that offers ``rig: 1``."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     enabled: bool = True
     task: str | None = Field(None, description="task name it serves; None = the run's first task")
@@ -72,10 +73,22 @@ class RigConfig(BaseModel):
     )
     max_episode_steps: int | None = Field(None, ge=1, description="None = the task's own limit")
     spool_dir: str = Field("runs/rig0/spool", description="durable spool of real transitions")
+    stop_file: str | None = Field(
+        None, description="the e-stop file `tether rig stop` writes on the rig machine; None = its default "
+        "($TETHER_STOP_FILE, else ~/.tether/STOP)",
+    )  # fmt: skip
     chunk_size: int = Field(16, ge=1, description="transitions per insert call")
     noise: NoiseConfig = NoiseConfig(kind="gaussian", sigma=0.1)
     weights_timeout_s: float = Field(2.0, gt=0, description="between-episode weight refresh wait")
     call_timeout_s: float = Field(5.0, gt=0, description="deadline of each insert and weight call")
+    emulator_stale_mocap_s: float = Field(
+        0.1, gt=0, le=1.0, description="on the emulator only: mocap older than this trips the safety layer "
+        "(a real rig always keeps 0.1 s); wider on a laptop whose CPU the emulator shares with training",
+    )  # fmt: skip
+    emulator_telemetry_timeout_s: float = Field(
+        0.1, gt=0, le=1.0, description="on the emulator only: the telemetry silence that trips the serial "
+        "link's guard (a real rig always keeps 0.1 s)",
+    )  # fmt: skip
     time_scale: float = Field(
         1.0, gt=0, le=100,
         description="rig seconds per wall second: > 1 only against an emulator on the same scale (the "
@@ -94,9 +107,19 @@ class RigConfig(BaseModel):
             raise ValueError("rig.emulator_mav: control_hz is the world rate of the emulator (100 Hz)")
         try:
             self.emulated_mav()  # a bad field is reported here, before the run starts
-        except ValidationError as e:
-            raise ValueError(f"rig.emulator_mav: {e}") from None
+        except ValidationError as e:  # on one line: the CLI prints it as one
+            first, more = e.errors()[0], (f" (+{e.error_count() - 1} more)" if e.error_count() > 1 else "")
+            where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+            raise ValueError(f"rig.emulator_mav: {where}: {first['msg']}{more}") from None
         return self
+
+    def stale_mocap_s(self) -> float:
+        """The stale-mocap limit this rig flies with: the real rig's 0.1 s, or the emulator's own."""
+        return self.emulator_stale_mocap_s if self.emulate else SafetyLimits().stale_s
+
+    def telemetry_timeout_s(self) -> float:
+        """The serial guard's telemetry limit: the real rig's 0.1 s, or the emulator's own."""
+        return self.emulator_telemetry_timeout_s if self.emulate else TELEMETRY_TIMEOUT_S
 
     def emulated_mav(self) -> MavConfig:
         """The emulated MAV's config: the emulator's defaults with ``emulator_mav`` over them."""

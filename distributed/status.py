@@ -35,7 +35,24 @@ def status_line(snapshot: dict[str, Any]) -> str:
         if t.get("eval_success") is not None:
             ev += f" ({t['eval_success']:.0%} success)"
         parts.append(f"{task}[replay {sizes or 0} v{t['version']} lag<={lag} eval {ev}]")
+    if rig := snapshot.get("rig"):
+        parts.append(rig_part(rig))
     return " | ".join(parts)
+
+
+def rig_part(rig: dict[str, Any]) -> str:
+    """The rig's part of the status line: episodes, trips, spool delivery and damage, and why it is not
+    flying (dead, e-stop, holding for the learner, error)."""
+    trips = sum((rig.get("safety_trips") or {}).values())
+    text = f"rig ep {rig.get('episodes', 0)} trips {trips} spool {rig.get('pending', 0)} pending"
+    if rig.get("spool_corrupt"):
+        text += f" {rig['spool_corrupt']} damaged"
+    for key, label in (("dead", "dead"), ("estop", "e-stop"), ("error", "error")):
+        if rig.get(key):
+            text += f" {label}"
+    if rig.get("holding_for_learner"):
+        text += " holding for the learner"
+    return text
 
 
 class Progress:

@@ -2,13 +2,16 @@
 
 Plain Python (the Ray wrapping lives in ``distributed/``): the sink and the weight source are injected
 callables. Nothing remote runs on the control thread: batches go to disk and a sender thread delivers
-them; weights are fetched between episodes in a worker thread with a timeout.
+them; weights are fetched between episodes in a worker thread with a timeout. A learner that does not
+answer (the weight source raised or timed out) does not cut the episode in flight, but no new episode
+starts until it answers again: the rig holds idle meanwhile (the e-stop still stops it).
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import logging
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -48,6 +51,11 @@ class EpisodeReport:
     safety: str | None
     max_overrun_s: float
     policy_version: int
+    ended_at: float = 0.0  # wall clock (time.time()) when its last step ended
+
+    def line(self, n: int) -> str:
+        """One printable line for episode ``n``."""
+        return f"episode {n}: {self.steps} steps, return {self.reward:.2f}, safety {self.safety}"
 
 
 def fly_episode(
@@ -72,8 +80,9 @@ def fly_episode(
             logger.log_single(obs, action, reward, terminated, truncated, info, version)
         obs, steps, total = next_obs, steps + 1, total + reward
         max_overrun = max(max_overrun, info["overrun_s"])
+    ended_at = time.time()
     store(chunker.flush())
-    return EpisodeReport(steps, total, terminated, info.get("safety"), max_overrun, version)
+    return EpisodeReport(steps, total, terminated, info.get("safety"), max_overrun, version, ended_at)
 
 
 def fly_to_spool(
@@ -127,9 +136,16 @@ class HardwareActor:
         self.weights_timeout_s, self.logger = weights_timeout_s, logger
         self._pool = cf.ThreadPoolExecutor(1, thread_name_prefix="weights")
         self._fetch: cf.Future[PolicyWeights | None] | None = None
+        self.learner_reachable = True
 
     def run_episode(self) -> EpisodeReport:
-        """Fly one episode (operator-gated reset included), spool its transitions, then refresh weights."""
+        """Fly one episode (operator-gated reset included), spool its transitions, then refresh weights.
+        While the learner is unreachable it first holds idle, asking again every period."""
+        if not self.learner_reachable:
+            log.warning("the learner does not answer: holding idle until it does")
+        while not self.learner_reachable:
+            self.env.hold_idle()
+            self.refresh_weights()
         report = fly_episode(self.env, self._act, self.chunker, self._spool, self.policy.version, self.logger)
         self.noise.reset(np.ones(1, bool))
         self.refresh_weights()
@@ -137,22 +153,23 @@ class HardwareActor:
 
     def refresh_weights(self) -> bool:
         """Load newer weights if the source answers within the timeout; a slow source is left running
-        and asked again next time. Returns True if new weights were loaded."""
+        and asked again next time. ``learner_reachable`` says whether it answered. Returns True if new
+        weights were loaded."""
         if self._fetch is None:
             self._fetch = self._pool.submit(self.get_if_newer, self.policy.version)
         try:
             weights = self._fetch.result(timeout=self.weights_timeout_s)
         except cf.TimeoutError:
-            log.warning(
-                "weight source did not answer in %.1f s; flying v%d",
-                self.weights_timeout_s,
-                self.policy.version,
-            )
+            self._unreachable(f"no answer in {self.weights_timeout_s:.1f} s")
             return False
-        except Exception as exc:  # the learner is gone: keep flying the weights we have
-            log.warning("weight refresh failed (%s); flying v%d", exc, self.policy.version)
-            weights = None
+        except Exception as exc:  # the learner is gone: no new episode until it is back
+            self._fetch = None
+            self._unreachable(f"{type(exc).__name__}: {exc}")
+            return False
         self._fetch = None
+        if not self.learner_reachable:
+            log.warning("the learner answers again (flying v%d)", self.policy.version)
+        self.learner_reachable = True
         if weights is None:
             return False
         try:
@@ -161,6 +178,11 @@ class HardwareActor:
             log.error("refused weights: %s", exc)
             return False
         return True
+
+    def _unreachable(self, why: str) -> None:
+        if self.learner_reachable:
+            log.warning("weight refresh failed (%s); v%d kept", why, self.policy.version)
+        self.learner_reachable = False
 
     def close(self) -> None:
         """Idle the rig, stop the background threads (unsent batches stay in the spool), close the logger."""

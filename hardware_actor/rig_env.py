@@ -1,12 +1,16 @@
 """RigEnv: the real rig as a Gymnasium env with the spaces and reward of the matching ``tether/MAV-*`` task.
 
 Each ``step`` sends the safety-filtered PPM, waits for the next tick of a fixed-rate clock and observes
-the newest mocap frame. The observation, the PPM cast and the reward come from ``envs.mav``. Periods and
+the newest mocap frame. The observation, the PPM cast and the reward come from ``envs.mav``; the safety
+layer limits every command to the action envelope the sim trains in, with the time since the last
+command. The serial link's guard (:mod:`hardware_actor.serial_link`) keeps the firmware fed between steps
+and latches a link fault or the e-stop to idle at once; the next step ends the episode on it. Periods and
 ages are in rig seconds (:class:`hardware_actor.clock.RigClock`: wall time on a real rig).
 """
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
@@ -25,9 +29,11 @@ from envs.mav.tasks import GOALS
 from hardware_actor.clock import REAL_TIME, RigClock
 from hardware_actor.fences import task_fences
 from hardware_actor.mocap.udp_source import UdpMocapSource
-from hardware_actor.safety import Fence, SafetyLayer, SafetyLimits, state_fault
+from hardware_actor.safety import Fence, SafetyLayer, SafetyLimits, command_dt, state_fault
 from hardware_actor.serial_link import SerialLink
 from hardware_actor.stillness import StillnessDetector
+
+log = logging.getLogger(__name__)
 
 
 def cli_confirm() -> bool:
@@ -39,9 +45,10 @@ CLOCK_CHECK_S = 1.0  # rig seconds of mocap over which the first reset compares 
 CLOCK_CHECK_MIN_WALL_S = 0.3  # and at least this much wall time, so that arrival jitter stays small
 CLOCK_TOLERANCE = 0.2
 CLOCK_CHECK_WINDOWS = 2  # consecutive windows that must all disagree before the rig refuses to fly
-# Trips on the MAV's own state end the MDP, as the sim's crash does; a stale mocap, a non-finite action or the
-# e-stop stops the flight but not the MDP, so it truncates and the critic bootstraps. (A non-finite state is
-# the goal's crash, so it terminates.)
+REARM_TIMEOUT_S = 1.0  # rig seconds the firmware has to acknowledge the re-arm frame
+# Trips on the MAV's own state end the MDP, as the sim's crash does; a stale or malformed mocap, a
+# non-finite action, a link fault or the e-stop stops the flight but not the MDP, so it truncates and the
+# critic bootstraps. (A non-finite state is the goal's crash, so it terminates.)
 TERMINAL_TRIPS = frozenset({"tilt", "geofence"})
 
 
@@ -58,7 +65,8 @@ class RigEnv(gym.Env):
     ``config`` and ``goal`` (a goal config or its fields, as the sim task's ``goal=``) are the task's.
 
     ``fences`` overrides the geofence (``()``: none); by default it is ``limits.fences`` if any were given,
-    else the task's own geometry widened by a slack (:func:`hardware_actor.fences.task_fences`).
+    else the task's own geometry widened by a slack (:func:`hardware_actor.fences.task_fences`). The
+    envelope is always the rig's (``limits.envelope``), with the motor channels of the task's mixing.
     ``clock`` faster than real time is for an emulator on the same scale; the first reset checks that the
     mocap agrees (:class:`RigClockMismatch` otherwise, with the motors idle).
     """
@@ -83,7 +91,7 @@ class RigEnv(gym.Env):
         self.cfg = config or MavConfig()
         self.spec_goal = GOALS[goal_name]
         self.goal = goal if isinstance(goal, GoalConfig) else self.spec_goal.config.model_validate(goal or {})
-        self.cast = PpmCast(self.cfg.action)
+        self.cast = PpmCast(self.cfg.action, self.cfg.control_hz)
         self.normaliser = ObservationNormaliser(self.cfg)
         clip = self.normaliser.clip
         self.observation_space = spaces.Box(-clip, clip, (OBS_DIM,), np.float32)
@@ -98,8 +106,12 @@ class RigEnv(gym.Env):
         limits = limits or SafetyLimits()
         if fences is None:
             fences = limits.fences or task_fences(self.cfg, self.goal)
-        self.safety = SafetyLayer(replace(limits, fences=fences))
+        motors = self.cfg.action.rig_envelope().motor_channels
+        envelope = replace(limits.envelope, motor_channels=motors)
+        self.safety = SafetyLayer(replace(limits, fences=fences, envelope=envelope))
         self.period = 1.0 / self.cfg.control_hz
+        serial.attach(estop=estop, control_period_s=self.period)
+        self._sent_at = clock.now()
         self.max_episode_steps = max_episode_steps or default_steps
         self.clock = clock
         self.clock_checked = False
@@ -124,7 +136,26 @@ class RigEnv(gym.Env):
 
     def _idle(self) -> None:
         self.safety.reset()
-        self.serial.send(self.safety.ppm)
+        self._send(self.safety.ppm)
+
+    def _send(self, ppm: tuple[int, int, int, int]) -> None:
+        self.serial.command(ppm)
+        self._sent_at = self.clock.now()
+
+    def _dt(self) -> float:
+        """The envelope's dt for a command now: rig seconds since the last (:func:`command_dt`)."""
+        return command_dt(self.clock.now() - self._sent_at, self.period, self.safety.limits)
+
+    def _fault(self) -> str | None:
+        """An outside reason to trip: the e-stop, or the fault the serial link's guard latched."""
+        return "estop" if self.estop() else self.serial.fault
+
+    def _armed(self) -> bool:
+        """Re-arm the link from idle (the deliberate step after a trip); False, logged, if it does not arm."""
+        if self.serial.rearm(REARM_TIMEOUT_S):
+            return True
+        log.warning("the serial link did not arm (%s); the motors stay idle", self.serial.fault)
+        return False
 
     def _wait_for_start(self) -> None:
         stillness = StillnessDetector()
@@ -133,7 +164,7 @@ class RigEnv(gym.Env):
             if self.estop():
                 raise RigStopped("e-stop while waiting for the next episode")
             if not self.auto_reset:
-                if self.confirm():
+                if self.confirm() and self._armed():
                     return
                 continue
             state, age = self._state()
@@ -141,9 +172,16 @@ class RigEnv(gym.Env):
                 stillness.reset()
             else:
                 stillness.add(self.clock.now(), state)
-            if stillness.still():
+            if stillness.still() and self._armed():
                 return
             self.clock.sleep(self.period)
+
+    def hold_idle(self) -> None:
+        """Idle the motors for one period between episodes; raises :class:`RigStopped` on the e-stop."""
+        self._idle()
+        if self.estop():
+            raise RigStopped("e-stop while holding idle")
+        self.clock.sleep(self.period)
 
     def _check_clock(self) -> None:
         """With the motors idle, compare how far the mocap stamps and this clock advance over
@@ -191,42 +229,49 @@ class RigEnv(gym.Env):
     ) -> tuple[np.ndarray, dict]:
         """Idle the motors, wait for the operator (or stillness), then ramp to the task's trim PPM.
 
-        Raises :class:`RigStopped` if the e-stop is raised while waiting and :class:`RigClockMismatch`
-        if the mocap runs on another time scale (the motors stay idle in both)."""
+        Raises :class:`RigStopped` if the e-stop is raised while waiting or ramping up and
+        :class:`RigClockMismatch` if the mocap runs on another time scale (the motors stay idle)."""
         super().reset(seed=seed)
         self._wait_for_start()
         if not self.clock_checked:
             self._check_clock()
-        self._deadline = self.clock.now()
+        self._deadline = self._sent_at = self.clock.now()
         trim = np.asarray(self.cast.trim, np.float64)
-        for _ in range(100):  # the ramp is slew limited: a few periods from idle to trim
+        for _ in range(100):  # slew limited from idle to trim, then held one period: the episode starts,
+            self._tick()  # as the sim's does, with no motion history (the motor-reversal hold)
             state, age = self._state()
-            verdict = self.safety.filter(trim, state, age, self.period, self.estop())
-            self.serial.send(verdict.ppm)
-            self._tick()
-            if not verdict.ok or np.array_equal(verdict.ppm, trim):
+            held = np.array_equal(self.safety.ppm, trim)
+            verdict = self.safety.filter(trim, state, age, self._dt(), self._fault())
+            self._send(verdict.ppm)
+            if not verdict.ok or held:
                 break
+        if self.safety.tripped == "estop":  # stopped while ramping up: as if it had been stopped before
+            self._idle()
+            raise RigStopped("e-stop while the episode was starting")
+        self._tick()
         self._steps = 0
         raw, obs = self._observe()
         return obs, {"obs_raw": raw, "safety": self.safety.tripped}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """Send one safety-filtered PPM command, wait one period, observe and score. The goal's crash or a
-        trip on the MAV's state (``TERMINAL_TRIPS``) terminates; any other trip truncates."""
+        """Send one safety-filtered PPM command, wait one period (none if the layer had already tripped:
+        the episode ends at once), observe and score. The goal's crash or a trip on the MAV's state
+        (``TERMINAL_TRIPS``) terminates; any other trip truncates."""
         prev_ppm = np.asarray(self.safety.ppm, np.float64)
         try:
-            target = self.cast.step(prev_ppm[None], np.asarray(action, np.float64)[None])[0]
+            target = self.cast.target(prev_ppm[None], np.asarray(action, np.float64)[None])[0]
         except ValueError:
             target = np.full(4, np.nan)  # non-finite action: the safety layer trips on it
         state, age = self._state()
-        verdict = self.safety.filter(target, state, age, self.period, self.estop())
-        self.serial.send(verdict.ppm)
-        overrun = self._tick()
+        already_idle = self.safety.tripped is not None  # the episode is over: no period to wait for
+        verdict = self.safety.filter(target, state, age, self._dt(), self._fault())
+        self._send(verdict.ppm)
+        overrun = 0.0 if already_idle else self._tick()
         state, age = self._state()
-        reason = "estop" if self.estop() else state_fault(state, age, self.safety.limits)
+        reason = self._fault() or state_fault(state, age, self.safety.limits)
         if verdict.ok and reason is not None:  # the state at the end of the period must be safe too
             verdict = self.safety.trip(reason)
-            self.serial.send(verdict.ppm)
+            self._send(verdict.ppm)
         raw, obs = self._observe()
         terms, crash = self.spec_goal.reward(raw[None], prev_ppm[None], self.cfg, self.goal)
         self._steps += 1

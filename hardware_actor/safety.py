@@ -1,11 +1,11 @@
 """The safety layer between the policy's PPM target and the serial port.
 
-Rules (README, "Safety"): every channel stays in 1100..1900 us; a channel moves at most
-``min(zeta, max_rate * dt)`` per step; on the motor channels the per-step change itself changes by at most
-``motor_jerk`` (so a motor that was speeding up must pass through a hold before slowing down: no
-full -> zero -> full bang-bang that breaks gearboxes). A non-finite target or state, stale mocap, a
-geofence breach, too much tilt or an e-stop trips the layer: it commands idle (motors 1100, servos
-neutral, the firmware's failsafe pose) and stays there until ``reset``. Every intervention is counted.
+Every command goes through the action envelope the sim trains in (:class:`envs.mav.envelope.ActionEnvelope`:
+range, slew in us/s capped per command, no motor reversal without a hold), with ``dt`` the time since the
+last command. A non-finite target or state, stale mocap, a quaternion that is not a unit one, a geofence
+breach, too much tilt, or an outside fault (e-stop, the serial link's guard) trips the layer: it commands
+idle (motors 1100, servos neutral: the firmware's failsafe pose) and stays there until ``reset``. Every
+check is written so that a NaN trips it. Every intervention is counted.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs.mav import quat
+from envs.mav.envelope import ActionEnvelope
 
 log = logging.getLogger(__name__)
 PPM = tuple[int, int, int, int]
@@ -32,8 +33,8 @@ class Hemisphere:
     radius: float
 
     def violated(self, pos: NDArray[np.float64], margin: float) -> bool:
-        """True when ``pos`` is within ``margin`` of (or past) the sphere."""
-        return float(np.linalg.norm(pos - np.asarray(self.anchor))) >= self.radius - margin
+        """True unless ``pos`` is more than ``margin`` inside the sphere (a NaN is outside)."""
+        return not float(np.linalg.norm(pos - np.asarray(self.anchor))) < self.radius - margin
 
 
 @dataclass(frozen=True)
@@ -46,9 +47,10 @@ class Cylinder:
     z_max: float
 
     def violated(self, pos: NDArray[np.float64], margin: float) -> bool:
-        """True when ``pos`` is within ``margin`` of (or outside) the cylinder's wall, floor or lid."""
+        """True unless ``pos`` is more than ``margin`` inside the wall and within ``margin`` of neither
+        floor nor lid (a NaN is outside)."""
         r = math.hypot(pos[0] - self.axis_xy[0], pos[1] - self.axis_xy[1])
-        return r >= self.radius - margin or not self.z_min + margin <= pos[2] <= self.z_max - margin
+        return not (r < self.radius - margin and self.z_min + margin <= pos[2] <= self.z_max - margin)
 
 
 @dataclass(frozen=True)
@@ -59,10 +61,11 @@ class Cone:
     half_angle: float
 
     def violated(self, pos: NDArray[np.float64], margin: float) -> bool:
-        """True when ``pos`` is above the apex or within ``margin`` of the cone's surface."""
+        """True unless ``pos`` is below the apex and more than ``margin`` inside the cone's surface (a NaN
+        is outside)."""
         depth = self.apex[2] - pos[2]
         r = math.hypot(pos[0] - self.apex[0], pos[1] - self.apex[1])
-        return depth <= 0 or r >= depth * math.tan(self.half_angle) - margin
+        return not (depth > 0 and r < depth * math.tan(self.half_angle) - margin)
 
 
 Fence = Hemisphere | Cylinder | Cone
@@ -70,25 +73,30 @@ Fence = Hemisphere | Cylinder | Cone
 
 @dataclass(frozen=True)
 class SafetyLimits:
-    """Limits of the safety layer; ``neutral`` is the idle/failsafe PPM (motors 1100, servos 1500)."""
+    """Limits of the safety layer: the action ``envelope`` (the rig's, shared with the sim); ``neutral`` is
+    the idle/failsafe PPM (motors 1100, servos 1500); ``jitter_s`` how early on its period a command may
+    come and still get the whole period's slew (the sim's step, exactly); ``quat_norm_tol`` how far the
+    mocap quaternion's norm may be from 1."""
 
-    ppm_min: int = 1100
-    ppm_max: int = 1900
-    zeta_us: float = 200.0
-    max_rate_us_per_s: float = 1000.0
-    motor_jerk_us: float = 200.0
-    motor_channels: tuple[int, ...] = (0, 1)
+    envelope: ActionEnvelope = field(default_factory=ActionEnvelope)
     neutral: PPM = (1100, 1100, 1500, 1500)
+    jitter_s: float = 0.005  # a command at most this much early on its period counts as on time
     stale_s: float = 0.1
+    quat_norm_tol: float = 0.05
     tilt_max_rad: float | None = math.radians(80.0)
     fences: tuple[Fence, ...] = ()
     fence_margin_m: float = 0.05
 
     def __post_init__(self) -> None:
-        if self.motor_jerk_us < self.zeta_us:
-            raise ValueError("motor_jerk_us must be >= zeta_us so every limit can hold at once")
-        if not all(self.ppm_min <= v <= self.ppm_max for v in self.neutral):
-            raise ValueError(f"neutral {self.neutral} outside {self.ppm_min}..{self.ppm_max}")
+        lo, hi = self.envelope.ppm_min_us, self.envelope.ppm_max_us
+        if not all(lo <= v <= hi for v in self.neutral):
+            raise ValueError(f"neutral {self.neutral} outside {lo}..{hi}")
+
+
+def command_dt(elapsed_s: float, period_s: float, limits: SafetyLimits) -> float:
+    """The ``dt`` the envelope gets for a command ``elapsed_s`` after the last one on a ``period_s`` clock:
+    the elapsed time, except that a command at most ``limits.jitter_s`` early counts as one period."""
+    return max(elapsed_s, period_s) if elapsed_s >= period_s - limits.jitter_s else elapsed_s
 
 
 @dataclass(frozen=True)
@@ -107,34 +115,23 @@ def tilt_rad(quat_xyzw: NDArray[np.float64]) -> float:
 
 
 def state_fault(state: NDArray[np.float64], age_s: float, limits: SafetyLimits) -> str | None:
-    """The reason the 19-value mocap ``state`` (``age_s`` old) is unsafe to fly on, or None."""
-    if not np.all(np.isfinite(state)) or not math.isfinite(age_s):
+    """The reason the 19-value mocap ``state`` (``age_s`` old) is unsafe to fly on, or None. Every test is
+    "not (safe)", so a NaN anywhere trips it."""
+    state = np.asarray(state, np.float64)
+    if state.shape != (19,) or not (np.all(np.isfinite(state)) and math.isfinite(age_s)):
         return "nan_state"
-    if age_s > limits.stale_s:
+    if not age_s <= limits.stale_s:
         return "stale_mocap"
+    with np.errstate(over="ignore"):  # an overflowing norm is inf: it trips like any other bad norm
+        norm = float(np.linalg.norm(state[3:7]))
+    if not abs(norm - 1.0) <= limits.quat_norm_tol:
+        return "bad_quaternion"
     pos = state[:3]
     if any(f.violated(pos, limits.fence_margin_m) for f in limits.fences):
         return "geofence"
-    if limits.tilt_max_rad is not None and tilt_rad(state[3:7]) > limits.tilt_max_rad:
+    if limits.tilt_max_rad is not None and not tilt_rad(state[3:7]) <= limits.tilt_max_rad:
         return "tilt"
     return None
-
-
-def limit_step(
-    prev: NDArray[np.float64], prev_delta: NDArray[np.float64], target: NDArray[np.float64], dt: float,
-    limits: SafetyLimits,
-) -> NDArray[np.float64]:  # fmt: skip
-    """The whole-us PPM nearest ``target`` reachable from ``prev`` in one step of ``dt`` s under the limits.
-
-    The step is truncated toward zero, which keeps it inside every window (each contains 0).
-    """
-    slew = min(limits.zeta_us, limits.max_rate_us_per_s * max(dt, 0.0))
-    lo = np.maximum(-slew, limits.ppm_min - prev)
-    hi = np.minimum(slew, limits.ppm_max - prev)
-    motors = list(limits.motor_channels)
-    lo[motors] = np.maximum(lo[motors], prev_delta[motors] - limits.motor_jerk_us)
-    hi[motors] = np.minimum(hi[motors], prev_delta[motors] + limits.motor_jerk_us)
-    return prev + np.trunc(np.clip(target - prev, lo, hi))
 
 
 @dataclass
@@ -173,18 +170,19 @@ class SafetyLayer:
 
     def filter(
         self, target: NDArray[np.float64], state: NDArray[np.float64], age_s: float, dt: float,
-        estop: bool = False,
+        fault: str | None = None,
     ) -> SafetyVerdict:  # fmt: skip
-        """Turn the policy's PPM ``target`` into the PPM to send now, given the mocap ``state``."""
+        """Turn the policy's PPM ``target`` into the PPM to send now, ``dt`` s after the last command,
+        given the mocap ``state``; an outside ``fault`` (e-stop, the link's guard) trips it."""
         if self.tripped is not None:
             return self.trip(self.tripped)
-        reason = "estop" if estop else state_fault(state, age_s, self.limits)
+        reason = fault or state_fault(state, age_s, self.limits)
         target = np.asarray(target, np.float64)
         if reason is None and (target.shape != (4,) or not np.all(np.isfinite(target))):
             reason = "nan_action"
         if reason is not None:
             return self.trip(reason)
-        new = limit_step(self._ppm, self._delta, target, dt, self.limits)
+        new = self.limits.envelope.limit(self._ppm, self._delta, target, dt)
         if np.any(new != np.rint(target)):
             self.interventions["limited"] += 1
         self._delta, self._ppm = new - self._ppm, new

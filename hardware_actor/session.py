@@ -63,8 +63,11 @@ def open_rig(
     (:meth:`RigEmulator.operator_go`) replaces ``confirm``."""
     if ports.emulate and auto_reset:
         raise ValueError(AUTO_RESET_ON_EMULATOR)
+    clock = RigClock(ports.time_scale)
     with ExitStack() as parts:
-        mocap = parts.enter_context(UdpMocapSource(port=0 if ports.emulate else ports.mocap_port))
+        mocap = parts.enter_context(
+            UdpMocapSource(port=0 if ports.emulate else ports.mocap_port, clock=clock)
+        )
         emulator, serial = None, ports.serial
         if ports.emulate:
             mav = ports.emulated_mav or emulator_config()
@@ -73,11 +76,11 @@ def open_rig(
             serial, confirm = emulator.arduino.slave_path, emulator.operator_go
         if serial is None:
             raise ValueError("a serial port is needed unless the rig is emulated")
-        link = SerialLink(serial)
+        link = SerialLink(serial, clock=clock)
         parts.callback(link.close)
         env = RigEnv(
             env_id, link, mocap, config=config, goal=goal, confirm=confirm, auto_reset=auto_reset,
-            estop=estop, max_episode_steps=max_episode_steps, clock=RigClock(ports.time_scale),
+            estop=estop, max_episode_steps=max_episode_steps, clock=clock,
         )  # fmt: skip
         parts.callback(env.close)
         yield OpenRig(env, emulator)

@@ -35,3 +35,5 @@ rig:
   spool_dir: runs/rig0/spool
   chunk_size: 16
   noise: {kind: gaussian, sigma: 0.1}
+  emulator_stale_mocap_s: 0.3        # the emulator shares this laptop's CPU with training: its limits
+  emulator_telemetry_timeout_s: 0.3  # are wider than the real rig's 0.1 s (which emulate: false always keeps)

@@ -67,13 +67,14 @@ SCRIPT = textwrap.dedent(
     new_pid = ray.get(shard.__ray_call__.remote(lambda s: __import__("os").getpid()), timeout=30)
 
     spool = TransitionSpool(tmp / "spool", "rig0")
-    seqs = sorted(int(x) for x in (tmp / "spool" / "acks.log").read_text().split())  # all acked: drained
-    spooled = [spool.read(s).batch for s in seqs]
+    assert not spool.pending()  # drained: every record acknowledged
+    records = list(spool.records())
+    spooled = [r.batch for r in records]
     # the laptop crashed after the replay stored the newest half but before their acks reached disk
-    resend = seqs[len(seqs) // 2:]
-    kept = [s for s in seqs if s not in resend]
+    resend = [r.key for r in records[len(records) // 2:]]
+    kept = [r.key for r in records if r.key not in resend]
     spool.close()
-    (tmp / "spool" / "acks.log").write_text("".join(f"{s}\\n" for s in kept))
+    (tmp / "spool" / "acks.log").write_text("".join(f"{k}\\n" for k in kept))
     spool = TransitionSpool(tmp / "spool", "rig0")
     send = lambda rec: ray.get(shard.insert.remote(task, rec.batch, key=rec.key), timeout=10)
     sender = SpoolSender(spool, send, retry_s=0.1)

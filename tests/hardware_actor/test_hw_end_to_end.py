@@ -58,11 +58,13 @@ def test_pulled_serial_cable_fails_safe_in_the_firmware_after_300_ms(
     rig: tuple[RigEmulator, RigEnv], wait_until
 ) -> None:
     emu, env = rig
-    ack = env.serial.wait_ack(env.serial.send((1500, 1500, 1500, 1500)), timeout=1.0)
+    assert env.serial.rearm()
+    ack = env.serial.wait_ack(env.serial.command((1500, 1500, 1500, 1500)), timeout_s=1.0)
     assert ack is not None and ack.ppm == (1500,) * 4 and not ack.failsafe  # telemetry over the pty
     emu.arduino.cut.set()
     elapsed = wait_until(lambda: emu.arduino.channels()[1], timeout=1.0)
     assert 0.25 <= elapsed <= 0.4 and emu.arduino.channels()[0] == IDLE
+    wait_until(lambda: env.serial.fault == "telemetry_lost", timeout=1.0)  # the laptop knows too
 
 
 def test_stopped_mocap_trips_within_100_ms_plus_one_period(
@@ -105,10 +107,11 @@ def test_the_emulated_operator_hangs_a_tumbling_mav_still_without_changing_its_p
 ) -> None:
     emu, link, mocap = emulated
     params = {k: np.copy(v) for k, v in vars(emu.sim.params).items() if isinstance(v, np.ndarray)}
-    for _ in range(10):  # one wing at full power, the other idle, servos hard over: it tumbles
-        link.send((1900, 1100, 1900, 1100))
-        time.sleep(0.05)
-    link.send(IDLE)
+    assert link.rearm()
+    for _ in range(8):  # one wing at full power, the other idle, servos hard over: it tumbles
+        link.command((1900, 1100, 1900, 1100))  # commanded anew each 0.1 s, as a control loop does
+        time.sleep(0.1)  # (a setpoint held 0.5 s without a new command is a stalled loop: idled)
+    link.command(IDLE)
     moving = lambda: np.abs(np.asarray(mocap.latest().frame.values)[VEL]).max() > 1.0  # noqa: E731
     wait_until(moving, timeout=2.0)
     assert emu.operator_go()

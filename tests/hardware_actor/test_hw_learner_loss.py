@@ -1,4 +1,4 @@
-"""The hardware actor keeps flying when the learner and the replay vanish mid-run, and loses nothing."""
+"""A learner and replay that vanish mid-run: the episode in flight ends, the rig holds idle, none is lost."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from learner.batch import PolicyWeights
 
 pytestmark = pytest.mark.firmware
 STEPS = 6
+IDLE = (1100, 1100, 1500, 1500)
 
 
 class Remote:
@@ -40,13 +41,20 @@ class Remote:
         self.stored[rec.key] = len(rec.batch)
 
 
-def test_actor_keeps_its_rate_and_spools_everything_when_learner_and_replay_die(
-    emulated, tmp_path: Path
+def test_a_dead_learner_ends_in_idle_until_it_answers_and_no_flown_transition_is_lost(
+    emulated, tmp_path: Path, wait_until
 ) -> None:
-    _, link, mocap = emulated
-    env = RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=STEPS)
+    """Both remotes die two steps into an episode: that episode is flown to its end with the weights the
+    actor has (at its rate), then the rig holds idle, with no new episode, until the learner answers
+    again; every transition is spooled meanwhile and reaches the replay exactly once afterwards."""
+    emu, link, mocap = emulated  # the emulator's operator steadies the MAV before each episode
+    env = RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=emu.operator_go, max_episode_steps=STEPS)
     policy = LocalPolicy(23, 4, (16,))
-    remote = Remote(PolicyWeights(1, {k: v.numpy().copy() for k, v in policy.net.state_dict().items()}))
+    params = {k: v.numpy().copy() for k, v in policy.net.state_dict().items()}
+    last = sorted(k for k in params if k.endswith("weight"))[-1]
+    params[last][:] = 0.0  # the learner's policy: throttle down, servos centred (plus noise), so the MAV
+    params[last.replace("weight", "bias")][:] = [-5.0, -5.0, 0.0, 0.0]  # hangs and nothing trips
+    remote = Remote(PolicyWeights(1, params))
     spool = TransitionSpool(tmp_path, "rig0")
     sender = SpoolSender(spool, remote.send, retry_s=0.01)
     actor = HardwareActor(
@@ -55,29 +63,33 @@ def test_actor_keeps_its_rate_and_spools_everything_when_learner_and_replay_die(
         spool, sender, remote.get_if_newer, weights_timeout_s=0.2,
     )  # fmt: skip
     assert actor.refresh_weights() and policy.version == 1  # healthy: the learner's weights are in
-    real_step = env.step
+    real_step, real_reset, resets, holds = env.step, env.reset, [], []
+    real_hold = env.hold_idle
 
     def step_then_kill(action: np.ndarray) -> tuple:
         out = real_step(action)
-        if env._steps == 2:  # two steps into the first episode, both remotes go away
+        if env._steps == 2 and len(resets) == 1:  # two steps into the first episode, both remotes die
             remote.killed.set()
         return out
 
     env.step = step_then_kill  # type: ignore[method-assign]
-    start = time.monotonic()
-    first, second = actor.run_episode(), actor.run_episode()  # the second flies with no remote at all
-    elapsed = time.monotonic() - start
-    assert remote.killed.is_set() and first.steps >= 2
-    for report in (first, second):
-        assert report.steps == STEPS or report.safety is not None  # completed, or a safety trip to idle
-        assert report.max_overrun_s < 0.05  # the control loop kept its 5 Hz rate
-    assert elapsed < 2 * (STEPS + 10) * env.period + 2 * 0.2 + 1.0  # ramps, steps, bounded weight waits
-    assert policy.version == 1 and sender.failures >= 1  # still flying the weights it had
-    total = first.steps + second.steps
-    records = list(spool.records())
-    assert sum(len(r.batch) for r in records) == total  # every transition is on disk
-    assert len(spool.pending()) >= 1 and sum(remote.stored.values()) < total
-    remote.killed.clear()  # the replay comes back: the spool resends what it missed, exactly those
-    assert sender.drain(timeout=5.0) and sum(remote.stored.values()) == total
-    remote.never.set()
+    env.reset = lambda **kw: resets.append(1) or real_reset(**kw)  # type: ignore[method-assign]
+    env.hold_idle = lambda: holds.append(emu.arduino.channels()) or real_hold()  # type: ignore[method-assign]
+    first = actor.run_episode()
+    assert remote.killed.is_set() and first.steps == STEPS and first.safety is None  # flown to its end
+    assert first.max_overrun_s < 0.05 and not actor.learner_reachable  # at its rate; then no answer
+    reports: list = []
+    second = threading.Thread(target=lambda: reports.append(actor.run_episode()))
+    second.start()
+    wait_until(lambda: len(holds) >= 5, timeout=10.0)  # five periods (and weight waits) holding
+    assert len(resets) == 1 and all(ppm == IDLE and not failsafe for ppm, failsafe in holds)
+    assert sender.failures >= 1 and len(spool.pending()) >= 1  # the replay is down too: kept on disk
+    remote.killed.clear()
+    remote.never.set()  # the learner answers again: the next episode starts
+    second.join(timeout=20.0)
+    assert reports and reports[0].steps == STEPS and len(resets) == 2 and actor.learner_reachable
+    total = first.steps + reports[0].steps
+    assert sum(len(r.batch) for r in spool.records()) == total  # every transition is on disk
+    assert sender.drain(timeout=5.0) and sum(remote.stored.values()) == total  # and delivered once
+    assert sorted(remote.stored) == sorted(r.key for r in spool.records())
     actor.close()

@@ -129,3 +129,52 @@ def test_real_roscore_bridge_merges_three_topics_into_ordered_udp_frames(tmp_pat
             assert f.values == pytest.approx(expected.values)
         assert [f.seq for f in got] == list(range(first.seq + 1, first.seq + 51))
         assert not source.dropped
+
+
+def _stream(first_seq: int, n: int, t0: float) -> list[bytes]:
+    return [encode(frame(first_seq + i, t0 + 0.01 * i)) for i in range(n)]
+
+
+def test_one_future_stamped_datagram_is_dropped_and_the_stream_goes_on() -> None:
+    with UdpMocapSource() as source:
+        _send_until(source, _stream(0, 10, 100.0), want=10)
+        _send_until(source, [encode(frame(10, 100.1 + 1000.0))], want=11)  # one datagram from the future
+        assert source.dropped["clock_jump"] == 1 and source.latest().frame.seq == 9
+        _send_until(source, _stream(11, 5, 100.11), want=16)  # not locked out: the next frames are taken
+        assert source.latest().frame.seq == 15 and source.accepted == 15 and source.resyncs == 0
+
+
+@pytest.mark.parametrize(("step_s", "reason"), [(-5.0, "not_monotonic"), (5.0, "clock_jump")])
+def test_a_stepped_clock_is_followed_after_three_consistent_frames(step_s: float, reason: str) -> None:
+    with UdpMocapSource() as source:
+        _send_until(source, _stream(0, 10, 100.0), want=10)
+        _send_until(source, _stream(10, 5, 100.1 + step_s), want=15)  # the Vicon's clock was set
+        assert source.dropped[reason] == 2 and source.resyncs == 1  # two held back, the third re-syncs
+        assert source.latest().frame.seq == 14 and source.accepted == 13
+
+
+def test_scattered_outliers_never_resync() -> None:
+    with UdpMocapSource() as source:
+        good = _stream(0, 20, 100.0)
+        bad = [encode(frame(100 + i, 500.0 + i)) for i in range(3)]  # three far-future frames, apart
+        mixed = good[:5] + bad[:1] + good[5:10] + bad[1:2] + good[10:15] + bad[2:] + good[15:]
+        _send_until(source, mixed, want=23)
+        assert source.resyncs == 0 and source.dropped["clock_jump"] == 3 and source.latest().frame.seq == 19
+
+
+def test_the_clock_offset_is_judged_on_the_sources_time_scale() -> None:
+    """At time_scale 3 the stamps advance 3 s per wall second: that is the stream's clock, not a jump (on
+    the wall clock, 60 ms apart, each frame would look 120 ms off its predecessor)."""
+    from hardware_actor.clock import RigClock
+
+    for scale, accepted in ((3.0, 10), (1.0, 1)):
+        with UdpMocapSource(clock=RigClock(scale)) as source:
+            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            for i in range(10):
+                sock.sendto(encode(frame(i, 3.0 * time.time())), source.address)
+                time.sleep(0.06)  # a 16 Hz stream on the rig's 3 x clock
+            sock.close()
+            deadline = time.monotonic() + 5.0
+            while source.accepted + sum(source.dropped.values()) < 10 and time.monotonic() < deadline:
+                time.sleep(0.005)
+            assert source.accepted == accepted and source.resyncs == 0

@@ -196,9 +196,11 @@ def test_cli_emulate_announces_attachable_endpoints_and_runs_its_fault_schedule(
             assert emu.wait_line("mocap: ", 5.0) == f"mocap: udp 127.0.0.1:{mocap.address[1]}"
             assert mocap.wait_for(5, timeout=5.0) is not None  # the stream reaches the actor's port
             link = SerialLink(emu.serial)
-            ack = link.wait_ack(link.send((1500,) * 4), timeout=1.0)
+            assert link.rearm()
+            ack = link.wait_ack(link.command((1500,) * 4), timeout_s=1.0)
             assert ack is not None and ack.ppm == (1500,) * 4  # the firmware core answers over the pty
             emu.wait_line("fault: cut on", 5.0)
-            assert link.wait_ack(link.send((1500,) * 4), timeout=0.3) is None  # the cable is cut
+            assert not link.rearm(timeout_s=0.5)  # the cable is cut: nothing answers
+            assert link.fault == "telemetry_lost"
             link.close()
         assert emu.returncode == 0  # Ctrl-C ends it cleanly

@@ -9,7 +9,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hardware_actor.safety import Cone, Cylinder, Hemisphere, SafetyLayer, SafetyLimits, state_fault
+from envs.mav.envelope import ActionEnvelope
+from hardware_actor.safety import (
+    Cone,
+    Cylinder,
+    Hemisphere,
+    SafetyLayer,
+    SafetyLimits,
+    command_dt,
+    state_fault,
+)
 
 DT = 0.2
 LIMITS = SafetyLimits(fences=(Hemisphere((0.0, 0.0, 3.0), 2.9),))
@@ -77,9 +86,10 @@ def test_bad_policy_output_trips(bad: list[float]) -> None:
     assert not verdict.ok and verdict.reason == "nan_action" and verdict.ppm == LIMITS.neutral
 
 
-def test_estop_wins_over_everything() -> None:
-    verdict = SafetyLayer(LIMITS).filter(np.full(4, 1500.0), hanging(), 0.0, DT, estop=True)
-    assert verdict.reason == "estop" and verdict.ppm == LIMITS.neutral
+@pytest.mark.parametrize("fault", ["estop", "link_failsafe", "telemetry_lost"])
+def test_an_outside_fault_wins_over_everything(fault: str) -> None:
+    verdict = SafetyLayer(LIMITS).filter(np.full(4, 1500.0), hanging(), 0.0, DT, fault=fault)
+    assert verdict.reason == fault and verdict.ppm == LIMITS.neutral
 
 
 @pytest.mark.parametrize(
@@ -101,9 +111,9 @@ def test_fences(fence: Cylinder | Cone | Hemisphere, pos: tuple[float, ...], vio
     assert (state_fault(state, 0.0, SafetyLimits(fences=(fence,))) == "geofence") is violated
 
 
-def test_jerk_must_not_be_below_zeta() -> None:
-    with pytest.raises(ValueError, match="motor_jerk_us"):
-        SafetyLimits(zeta_us=200, motor_jerk_us=100)
+def test_neutral_must_lie_inside_the_envelope() -> None:
+    with pytest.raises(ValueError, match="neutral"):
+        SafetyLimits(neutral=(1000, 1100, 1500, 1500))
 
 
 finite = st.floats(-1e4, 1e4)
@@ -116,24 +126,112 @@ steps = st.tuples(
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(steps, min_size=1, max_size=60), st.floats(200, 400), st.floats(50, 200))
-def test_no_action_sequence_violates_the_limits(seq: list, jerk: float, zeta: float) -> None:
-    limits = SafetyLimits(zeta_us=zeta, motor_jerk_us=jerk, max_rate_us_per_s=800.0)
+@given(st.lists(steps, min_size=1, max_size=60), st.floats(50, 200))
+def test_no_action_sequence_violates_the_limits(seq: list, step: float) -> None:
+    limits = SafetyLimits(ActionEnvelope(max_step_us=step, max_rate_us_per_s=800.0))
     layer = SafetyLayer(limits)
     prev, prev_delta, tripped = np.asarray(limits.neutral, float), np.zeros(4), False
     for target, dt, age, reset in seq:
         verdict = layer.filter(np.asarray(target), hanging(), age, dt)
         ppm = np.asarray(verdict.ppm, float)
-        assert np.all((ppm >= 1100) & (ppm <= 1900))
+        assert np.all((ppm >= 1100) & (ppm <= 1900)) and np.all(ppm == np.rint(ppm))
         if not verdict.ok or tripped:  # a trip cuts to idle and holds it until reset
             assert verdict.ppm == limits.neutral and not verdict.ok
             prev_delta, tripped = np.zeros(4), True
         else:
             delta = ppm - prev
-            assert np.all(np.abs(delta) <= min(zeta, 800.0 * dt) + 1e-9)
-            assert np.all(np.abs(delta[:2] - prev_delta[:2]) <= jerk + 1e-9)
+            assert np.all(np.abs(delta) <= min(step, 800.0 * dt) + 1e-9)
+            assert np.all(delta[:2] * prev_delta[:2] >= 0.0)  # no motor reverses without a hold
             prev_delta = delta
         prev = ppm
         if reset:
             layer.reset()
             prev, prev_delta, tripped = np.asarray(limits.neutral, float), np.zeros(4), False
+
+
+@pytest.mark.parametrize(
+    ("quat", "reason"),
+    [
+        ((0.0, 0.0, 0.0, 0.0), "bad_quaternion"),  # a zero quaternion reads tilt 0 but is no attitude
+        ((0.0, 0.0, 0.0, 1.06), "bad_quaternion"),
+        ((0.0, 0.0, 0.0, 0.94), "bad_quaternion"),
+        ((1e200, 1e200, 0.0, 0.0), "bad_quaternion"),  # finite values whose norm overflows
+        ((0.0, 0.0, 0.0, 1.04), None),  # within the tolerance
+        ((0.0, 0.0, 0.0, -1.0), None),  # -q is the same attitude
+    ],
+)
+def test_a_quaternion_that_is_not_a_unit_one_trips(quat: tuple[float, ...], reason: str | None) -> None:
+    assert state_fault(hanging(quat=quat), 0.0, LIMITS) == reason
+
+
+def test_a_nan_in_any_comparison_trips() -> None:
+    for fence in (
+        Hemisphere((0.0, 0.0, 3.0), 2.9),
+        Cylinder((0.0, 0.0), 1.0, 0.2, 2.5),
+        Cone((0.0, 0.0, 3.0), 0.3),
+    ):
+        assert fence.violated(np.array([np.nan, 0.0, 1.0]), 0.05)
+        assert fence.violated(np.array([0.0, 0.0, np.nan]), 0.05)
+    assert state_fault(hanging(), float("nan"), LIMITS) == "nan_state"
+    assert state_fault(hanging()[:18], 0.0, LIMITS) == "nan_state"  # a short state is no state
+
+
+@pytest.mark.parametrize(
+    ("fence", "inside", "outside"),
+    [
+        # off-centre axes and anchors, both sides of each boundary (0.05 m margin)
+        (Cylinder((1.0, -2.0), 0.5, 0.2, 2.5), [(1.44, -2.0, 1.0), (1.0, -1.56, 1.0), (1.0, -2.0, 0.26)],
+         [(1.46, -2.0, 1.0), (0.54, -2.0, 1.0), (1.0, -2.46, 1.0), (1.0, -2.0, 0.24), (1.0, -2.0, 2.46)]),
+        (Cone((1.0, -1.0, 3.0), math.radians(45)), [(1.0, -1.0, 2.9), (1.94, -1.0, 2.0), (1.0, -0.06, 2.0)],
+         [(1.0, -1.0, 3.0), (1.96, -1.0, 2.0), (0.04, -1.0, 2.0), (1.0, -1.96, 2.0)]),
+        (Hemisphere((1.0, 1.0, 3.0), 2.0), [(1.0, 1.0, 1.06), (2.94, 1.0, 3.0), (1.0, -0.94, 3.0)],
+         [(1.0, 1.0, 1.04), (-0.96, 1.0, 3.0), (1.0, 2.96, 3.0)]),
+    ],
+)  # fmt: skip
+def test_fences_off_the_origin(fence, inside: list, outside: list) -> None:
+    for pos in inside:
+        assert not fence.violated(np.asarray(pos), 0.05), pos
+    for pos in outside:
+        assert fence.violated(np.asarray(pos), 0.05), pos
+
+
+def test_the_boundary_itself_is_outside() -> None:
+    """Exactly ``radius - margin`` away is a breach (``>=``), a hair inside is not."""
+    h = Hemisphere((0.0, 0.0, 0.0), 1.0)
+    assert h.violated(np.array([0.95, 0.0, 0.0]), 0.05) and not h.violated(np.array([0.9499, 0.0, 0.0]), 0.05)
+    c = Cylinder((0.0, 0.0), 1.0, 0.0, 2.0)
+    assert c.violated(np.array([0.95, 0.0, 1.0]), 0.05) and not c.violated(np.array([0.9499, 0.0, 1.0]), 0.05)
+    assert not c.violated(np.array([0.0, 0.0, 0.05]), 0.05) and c.violated(np.array([0.0, 0.0, 0.0499]), 0.05)
+    assert not c.violated(np.array([0.0, 0.0, 1.95]), 0.05) and c.violated(np.array([0.0, 0.0, 1.9501]), 0.05)
+    k = Cone((0.0, 0.0, 1.0), math.radians(45))
+    assert k.violated(np.array([0.95, 0.0, 0.0]), 0.05) and not k.violated(np.array([0.9499, 0.0, 0.0]), 0.05)
+
+
+def test_every_trip_is_counted_once_per_trip_and_the_idle_pose_is_whole_microseconds() -> None:
+    layer = SafetyLayer(LIMITS)
+    for _ in range(3):
+        layer.filter(np.full(4, 1500.0), hanging(), 0.2, DT)  # stale: trips
+        layer.filter(np.full(4, 1500.0), hanging(), 0.0, DT)  # latched: no new count
+        layer.reset()
+    assert layer.interventions["trip:stale_mocap"] == 3
+    verdict = layer.trip("estop")
+    assert verdict.ppm == LIMITS.neutral and all(type(v) is int for v in verdict.ppm)
+
+
+def test_the_envelope_dt_forgives_a_little_jitter_and_nothing_more() -> None:
+    assert command_dt(0.197, 0.2, LIMITS) == 0.2  # 3 ms early: on time
+    assert command_dt(0.23, 0.2, LIMITS) == 0.23  # late: the time it really was
+    assert command_dt(0.19, 0.2, LIMITS) == 0.19  # 10 ms early (a catch-up after a stall): its own time
+    layer = SafetyLayer(LIMITS)
+    verdict = layer.filter(
+        np.array([1900.0, 1100, 1500, 1500]), hanging(), 0.0, command_dt(0.05, 0.2, LIMITS)
+    )
+    assert verdict.ppm[0] == 1150  # 50 ms after the last command: 50 us at 1000 us/s
+
+
+def test_motor_channels_follow_the_envelope_and_servos_may_reverse() -> None:
+    layer = SafetyLayer(SafetyLimits(ActionEnvelope(motor_channels=(0,))))
+    up, down = np.array([1300.0, 1300, 1700, 1700]), np.array([1100.0, 1100, 1300, 1300])
+    layer.filter(up, hanging(), 0.0, DT)
+    verdict = layer.filter(down, hanging(), 0.0, DT)
+    assert verdict.ppm == (1300, 1100, 1500, 1500)  # channel 0 holds; channel 1 (not a motor) and servos go

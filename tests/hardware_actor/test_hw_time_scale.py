@@ -27,13 +27,14 @@ SCALE = 3.0  # the world costs ~0.1 s of CPU per rig second (n=1 numpy): ~10x wo
 
 
 def _rig(firmware_lib: Path, emulator_scale: float, actor_scale: float, steps: int = 15):
-    mocap = UdpMocapSource()
+    clock = RigClock(actor_scale)
+    mocap = UdpMocapSource(clock=clock)
     emu = RigEmulator(EmulatorConfig(mocap.address, time_scale=emulator_scale), firmware_lib)
-    link = SerialLink(emu.arduino.slave_path)
+    link = SerialLink(emu.arduino.slave_path, clock=clock)
     # stale after 0.5 rig s, not 0.1: a starved CPU must not end the episode early
     env = RigEnv(
         "tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=steps,
-        clock=RigClock(actor_scale), limits=SafetyLimits(stale_s=0.5),
+        clock=clock, limits=SafetyLimits(stale_s=0.5),
     )  # fmt: skip
     assert mocap.wait_for(0, timeout=5.0) is not None
     return mocap, emu, link, env
@@ -70,7 +71,8 @@ def test_an_episode_at_three_times_real_time_covers_the_same_rig_time_in_a_third
 def test_the_firmware_watchdog_counts_rig_milliseconds(firmware_lib: Path, wait_until) -> None:
     parts = _, emu, link, _ = _rig(firmware_lib, SCALE, SCALE)
     try:
-        ack = link.wait_ack(link.send((1500, 1500, 1500, 1500)), timeout=1.0)
+        assert link.rearm()
+        ack = link.wait_ack(link.command((1500, 1500, 1500, 1500)), timeout_s=1.0)
         assert ack is not None and not ack.failsafe
         emu.arduino.cut.set()
         last_frame_at = emu.arduino.accepted[-1][0]  # wall time the firmware took the last command
