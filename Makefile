@@ -1,13 +1,15 @@
 # The whole set-up on a fresh machine is one of these two commands (each builds what it needs):
 #   make train   -- train the default experiment (deploy/configs/laptop.yaml) on a local, embedded Ray
 #   make test    -- install the Debian packages the tests need, then run the whole test suite
+#   (make test-fast runs the unit tier alone: no Debian packages, no Ray)
 PYTHON ?= python3
 VENV := .venv
 STAMP := $(VENV)/.installed
 CONFIG ?= laptop
 ARGS ?=
 
-.PHONY: train test lint bench venv
+.PHONY: train test test-fast lint bench venv
+FAST := not slow and not ray and not ros and not firmware
 
 $(STAMP): pyproject.toml
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
@@ -25,6 +27,11 @@ test: $(STAMP)
 	bash deploy/install_system_deps.sh
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/pytest -q -ra $(ARGS)
+
+# the unit tier: no Debian packages, no Ray, no firmware; a couple of minutes
+test-fast: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/pytest -q -ra -m "$(FAST)" $(ARGS)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check . && duplicates --change

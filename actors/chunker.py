@@ -37,6 +37,7 @@ class TransitionChunker:
         self.rew = np.zeros((n_step, num_envs, reward_dim) if reward_dim else (n_step, num_envs), np.float64)
         self.ver = np.zeros((n_step, num_envs), np.int64)
         self.count = np.zeros(num_envs, np.int64)
+        self.last_next_obs = np.zeros((num_envs, obs_dim), np.float32)  # s' of each env's latest step
         self.t = -1
         self._pending: list[dict[str, NDArray[np.generic]]] = []
         self._pending_rows = 0
@@ -56,6 +57,7 @@ class TransitionChunker:
         s = self.t % self.n
         self.obs[s], self.act[s], self.rew[s], self.ver[s] = obs, action, reward, policy_version
         self.count = np.minimum(self.count + 1, self.n)
+        self.last_next_obs[:] = next_obs
         done = terminated | truncated
         full = self.count == self.n
         self._emit(full, self.n, next_obs, terminated, truncated)
@@ -64,6 +66,17 @@ class TransitionChunker:
             self._emit(done & (self.count >= m), m, next_obs, terminated, truncated)
         self.count[done] = 0
         return self._take(force=False)
+
+    def cut_episodes(self) -> list[TransitionBatch]:
+        """End every env's episode where it stands (the env is reset under it: an env error, a failed
+        insert): the open windows are emitted as truncated ones ending at the last ``s'`` (they happened,
+        and bootstrapping from there is right), so no window spans the reset and no step is lost. Returns
+        every pending batch, as :meth:`flush` does."""
+        truncated, terminated = np.ones(len(self.count), bool), np.zeros(len(self.count), bool)
+        for m in range(self.n - 1, 0, -1):
+            self._emit(self.count >= m, m, self.last_next_obs, terminated, truncated)
+        self.count[:] = 0
+        return self.flush()
 
     def flush(self) -> list[TransitionBatch]:
         """Return whatever complete windows are pending, regardless of ``chunk_size``."""

@@ -63,9 +63,13 @@ class ActingLoop:
         self.env_steps = 0
         self.obs: NDArray[np.floating] | None = None
 
-    def reset(self, seed: int | None = None) -> None:
-        """Start fresh episodes in every env."""
+    def reset(self, seed: int | None = None) -> list[TransitionBatch]:
+        """Start fresh episodes in every env; returns the transitions the cut episodes still held
+        (:meth:`TransitionChunker.cut_episodes`: truncated windows, none spanning the reset)."""
+        pending = self.chunker.cut_episodes()
         self.obs, _ = self.env.reset(seed=seed)
+        self.noise.reset(np.ones(self.env.num_envs, bool))
+        return pending
 
     def step(self) -> list[TransitionBatch]:
         """One step of every env; returns the chunks that became full."""

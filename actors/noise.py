@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field
 class NoiseConfig(BaseModel):
     """``dx = theta (mu - x) dt + sigma sqrt(dt) dW`` for OU; ``N(0, sigma)`` for Gaussian."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     kind: Literal["ou", "gaussian", "none"] = "ou"
     sigma: float = Field(0.2, ge=0)

@@ -10,10 +10,25 @@ import sys
 import time
 from pathlib import Path
 
+from pydantic import ValidationError
+
 from actors.rerun_log.viewer import cli_overrides, view_command
-from deploy.config_loader import ConfigError, load_config, override_config
+from deploy.config_loader import (
+    ConfigError,
+    format_validation_error,
+    load_config,
+    override_config,
+    resolve_config_path,
+)
 from deploy.rig_cli import add_rig_commands
 from learner.checkpoint import CheckpointError
+
+
+def _config_source(args: argparse.Namespace) -> str:
+    """What a config error names: the config file, else the resumed checkpoint's config or the defaults."""
+    if args.config is not None:
+        return str(resolve_config_path(args.config))
+    return "checkpoint config" if args.resume is not None else "defaults"
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -45,13 +60,18 @@ def _train(args: argparse.Namespace) -> int:
         cfg = load_config(args.config, overrides)
         stem = Path(args.config).stem if args.config else "default"
         run_dir = Path(args.run_dir or f"runs/{stem}-{time.strftime('%Y%m%d-%H%M%S')}")
-    trainer = Trainer(cfg, run_dir, resume=args.resume is not None, init_from=args.init_from)
+    try:
+        trainer = Trainer(cfg, run_dir, resume=args.resume is not None, init_from=args.init_from)
+    except ValidationError as e:  # an env validates its own config (env.kwargs) when it is built
+        raise ConfigError(format_validation_error(f"{_config_source(args)}: {e.title}", e)) from None
     summary = trainer.run()
     print(f"run finished: {summary['env_steps']} env steps, {summary['updates']} updates")
+    if summary.get("gone"):
+        print(f"stopped early: {summary['gone']}")
     print(f"checkpoint: {run_dir / 'checkpoint'}   metrics: {run_dir / 'metrics.jsonl'}")
     if cfg.rerun.mode == "save":
         print(f"rerun recording: open it with: tether view {run_dir}")
-    return 0
+    return 1 if summary.get("gone") else 0
 
 
 def _eval(args: argparse.Namespace) -> int:
@@ -116,6 +136,15 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    if args.what == "chaos":
+        from deploy.bench.chaos import main as chaos
+
+        return chaos(
+            [
+                *(["--json"] if args.json else []),
+                *(["--chaos-s", "90", "--resume-s", "45"] if args.quick else []),
+            ]
+        )
     from deploy.bench_core import run_core_bench
 
     run_core_bench(as_json=args.json, quick=args.quick)
@@ -165,7 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=_eval)
     add_rig_commands(sub)
     b = sub.add_parser("bench", help="benchmarks that print their figures")
-    b.add_argument("what", choices=["core"])
+    b.add_argument("what", choices=["core", "chaos"], help="core: the core's figures; chaos: the fault soak")
     b.add_argument("--json", action="store_true")
     b.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     b.set_defaults(func=_bench)
@@ -179,7 +208,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except (ConfigError, CheckpointError, FileNotFoundError, ValueError) as e:
-        print(f"tether: error: {e}", file=sys.stderr)
+        message = format_validation_error(e.title, e) if isinstance(e, ValidationError) else e
+        print(f"tether: error: {message}", file=sys.stderr)
         return 2
     except FloatingPointError as e:
         print(

@@ -9,8 +9,12 @@ import yaml
 from pydantic import ValidationError
 
 from distributed.config import ExperimentConfig
+from envs.ship.scenarios import DocumentError, DocumentLimits, load_yaml_limited, short, yaml_problem
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+CONFIG_LIMITS = DocumentLimits(max_values=100_000, max_chars=1_000_000, max_depth=32)
+"""A config file or one ``--set`` value, aliases expanded (the shipped configs: at most 323 values, 6 levels
+deep). Past these a run would write a config.json of hundreds of MB, or recurse until Python gives up."""
 
 
 class ConfigError(ValueError):
@@ -31,14 +35,16 @@ def resolve_config_path(name: str | Path) -> Path:
 def parse_override(item: str) -> tuple[list[str], Any]:
     """``"a.b=3"`` -> ``(["a", "b"], 3)``; the value is parsed as YAML (numbers, lists, null, ...)."""
     if "=" not in item:
-        raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. agent.tau=0.005")
+        raise ConfigError(f"--set {short(item)!r}: expected KEY=VALUE, e.g. agent.tau=0.005")
     key, _, raw = item.partition("=")
     if not key or any(not part for part in key.split(".")):
-        raise ConfigError(f"--set {item!r}: empty key")
+        raise ConfigError(f"--set {short(item)!r}: empty key")
     try:
-        value = yaml.safe_load(raw) if raw != "" else ""
+        value = load_yaml_limited(raw, CONFIG_LIMITS) if raw != "" else ""
+    except DocumentError as e:
+        raise ConfigError(f"--set {'.'.join(filter(None, (short(key), e.where)))}: {e.what}") from None
     except yaml.YAMLError as e:
-        raise ConfigError(f"--set {item!r}: cannot parse value ({e.__class__.__name__})") from e
+        raise ConfigError(f"--set {short(item)!r}: cannot parse value ({yaml_problem(e)})") from None
     return key.split("."), value
 
 
@@ -62,15 +68,16 @@ def override_config(cfg: ExperimentConfig, overrides: list[str]) -> ExperimentCo
     try:
         return ExperimentConfig.model_validate(tree)
     except ValidationError as e:
-        raise ConfigError(_format_error("checkpoint config", e)) from None
+        raise ConfigError(format_validation_error("checkpoint config", e)) from None
 
 
-def _format_error(source: str, err: ValidationError) -> str:
+def format_validation_error(source: str, err: ValidationError) -> str:
+    """``source: agent.tau: Input should be a finite number (+1 more)``: the first error, on one line."""
     first = err.errors()[0]
     where = ".".join(str(p) for p in first["loc"]) or "(top level)"
-    kind = "unknown key" if first["type"] == "extra_forbidden" else first["msg"]
+    kind = "unknown key" if first["type"] == "extra_forbidden" else " ".join(first["msg"].split())
     more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
-    return f"{source}: {where}: {kind}{more}"
+    return f"{source}: {short(where, 200)}: {short(kind, 300)}{more}"
 
 
 def load_config(path: str | Path | None, overrides: list[str] = ()) -> ExperimentConfig:
@@ -81,9 +88,13 @@ def load_config(path: str | Path | None, overrides: list[str] = ()) -> Experimen
         file = resolve_config_path(path)
         source = str(file)
         try:
-            loaded = yaml.safe_load(file.read_text())
+            loaded = load_yaml_limited(file.read_text(), CONFIG_LIMITS)
+        except (OSError, UnicodeDecodeError) as e:
+            raise ConfigError(f"{file}: cannot read the file ({short(str(e), 200)})") from None
+        except DocumentError as e:
+            raise ConfigError(f"{file}: {e}") from None
         except yaml.YAMLError as e:
-            raise ConfigError(f"{file}: not valid YAML ({str(e).splitlines()[0]})") from e
+            raise ConfigError(f"{file}: not valid YAML ({yaml_problem(e)})") from None
         if loaded is not None and not isinstance(loaded, dict):
             raise ConfigError(f"{file}: the top level must be a mapping")
         tree = loaded or {}
@@ -92,4 +103,4 @@ def load_config(path: str | Path | None, overrides: list[str] = ()) -> Experimen
     try:
         return ExperimentConfig.model_validate(tree)
     except ValidationError as e:
-        raise ConfigError(_format_error(source, e)) from None
+        raise ConfigError(format_validation_error(source, e)) from None

@@ -38,6 +38,7 @@ from hardware_actor.actor import EpisodeReport, HardwareActor, fly_to_spool
 from hardware_actor.emulator.arduino import PpmSample
 from hardware_actor.emulator.ppm_trace import envelope_violations
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
+from hardware_actor.estop import request_stop
 from hardware_actor.mocap.wire import MocapFrame, encode
 from hardware_actor.ros_bridge.launch import REPO_ROOT, free_port
 from hardware_actor.safety import SafetyLimits
@@ -190,8 +191,12 @@ def laptop_stall(stall_s: float) -> Callable[[Path, Path], Row]:
                 "ends the episode (truncated); no full -> idle -> full"
             )
             ok = failsafe and idle_after_failsafe and safety in LAPTOP_FAULTS and not violations
-        observed = f"{line!r}; {'failsafe' if failsafe else 'no failsafe'}; {len(violations)} envelope "
-        observed += f"violations; idle held after the failsafe: {idle_after_failsafe}"
+        observed = f"{line!r}; {len(violations)} envelope violations; "
+        observed += "firmware failsafe, " + (
+            "idle held after it" if idle_after_failsafe else "LEFT idle after it"
+        )
+        if not failsafe:
+            observed = f"{line!r}; {len(violations)} envelope violations; firmware never failsafe"
         return Row(
             f"laptop stalled {1000 * stall_s:.0f} ms", expected, observed, ok,
             {"line": line, "safety": safety, "failsafe": failsafe, "violations": violations,
@@ -504,10 +509,7 @@ def estop_during_train(lib: Path, tmp: Path) -> Row:
         _wait(lambda: log.exists() and log.read_text().count("\n") >= 1, 120.0, "the rig's first episode")
         before = size()
         _wait(lambda: size() > before, 60.0, "a transition of the next episode")
-        subprocess.run(
-            [sys.executable, "-m", "deploy.cli", "rig", "stop", "--stop-file", str(stop_file)],
-            cwd=REPO_ROOT, check=True, capture_output=True,
-        )  # fmt: skip
+        request_stop(stop_file)  # what `tether rig stop --stop-file` does (without its second of start-up)
         stopped = stop_file.stat().st_mtime  # when the stop file appeared
         _wait(lambda: _rig_status(run).get("flying") is False, 60.0, "the rig to stop flying")
         rows = [json.loads(x) for x in log.read_text().splitlines()]
@@ -524,9 +526,16 @@ def estop_during_train(lib: Path, tmp: Path) -> Row:
         "tether rig stop during a tether train flight",
         "the episode in flight in the Ray rig actor ends within one control period (estop, truncated); no "
         "new episode until the stop file is cleared",
-        f"{len(after)} episode ended after the stop: {[(r['steps'], r['safety']) for r in after]}, "
-        f"{1000 * latency:.0f} ms after the stop file; rig status: flying {status.get('flying')}, "
-        f"estop {status.get('estop')!r}",
+        (
+            f"the episode in flight ended {1000 * latency:.0f} ms after the stop file "
+            f"({after[0]['steps']} steps, safety {after[0]['safety']})"
+            if after
+            else "the stop landed between two episodes: the next one never started"
+        )
+        + f"; no episode after it; rig status: flying {status.get('flying')}, e-stop "
+        + (
+            "reported with the stop file" if str(stop_file) in (status.get("estop") or "") else "NOT reported"
+        ),
         ok,
         {"rows": rows, "after": after, "latency_s": latency, "status": status, "tail": out[-3000:]},
     )

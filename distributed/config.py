@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from actors.noise import NoiseConfig
 from actors.rerun_log.config import RerunConfig
@@ -12,9 +14,26 @@ from distributed.replay_config import ReplayConfig
 from distributed.rig_config import RigConfig
 from learner.config import AgentConfig
 
+RAY_MIN_OBJECT_STORE_MB = 75  # ray._private.ray_constants.OBJECT_STORE_MINIMUM_MEMORY_BYTES / 1024**2
+
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+def _non_finite_at(tree: Any) -> str | None:
+    """The dotted path of the first inf or NaN in a tree of dicts and lists, or None."""
+    stack: list[tuple[tuple[Any, ...], Any]] = [((), tree)]
+    walked: set[int] = set()
+    while stack:
+        path, node = stack.pop()
+        if isinstance(node, float) and not math.isfinite(node):
+            return ".".join(str(p) for p in path)
+        if isinstance(node, dict | list | tuple) and id(node) not in walked:
+            walked.add(id(node))
+            items = node.items() if isinstance(node, dict) else enumerate(node)
+            stack.extend(((*path, k), v) for k, v in reversed(list(items)))
+    return None
 
 
 class EnvConfig(_Strict):
@@ -22,6 +41,16 @@ class EnvConfig(_Strict):
 
     id: str = "Pendulum-v1"
     kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("kwargs")
+    @classmethod
+    def _finite(cls, value: dict[str, Any]) -> dict[str, Any]:
+        """The run's config.json and checkpoint write inf and NaN as null: a resumed run would differ."""
+        where = _non_finite_at(value)
+        if where is not None:
+            message = "{where}: Input should be a finite number (config.json cannot hold inf or NaN)"
+            raise PydanticCustomError("finite_number", message, {"where": where})
+        return value
 
 
 class ActorConfig(_Strict):
@@ -93,6 +122,10 @@ class RunConfig(_Strict):
     status_every_s: float = Field(2.0, gt=0)
     progress_bar: bool = True
     call_timeout_s: float = Field(30.0, gt=0, description="deadline of every remote call")
+    remote_grace_s: float = Field(
+        120.0, gt=0, description="how long a remote part (replay, weight store) may fail every call before "
+        "the run stops with a checkpoint; shorter outages are retried or skipped and counted",
+    )  # fmt: skip
 
 
 class ClusterConfig(_Strict):
@@ -100,8 +133,18 @@ class ClusterConfig(_Strict):
 
     address: str | None = None
     num_cpus: int | None = Field(None, ge=1)
-    object_store_mb: int = Field(256, ge=64)
+    object_store_mb: int = Field(256, description=f"MB, >= {RAY_MIN_OBJECT_STORE_MB} (Ray's minimum)")
     namespace: str = "tether"
+    allow_no_auth: bool = Field(
+        False, description="join a cluster although RAY_AUTH_MODE=disabled: only on a trusted test network"
+    )
+
+    @field_validator("object_store_mb")
+    @classmethod
+    def _ray_minimum(cls, value: int) -> int:
+        if value < RAY_MIN_OBJECT_STORE_MB:
+            raise ValueError(f"Ray needs at least {RAY_MIN_OBJECT_STORE_MB} MB of object store, got {value}")
+        return value
 
 
 class ExperimentConfig(_Strict):

@@ -6,7 +6,7 @@ one method at a time, so no locks are needed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,6 +30,44 @@ def decode_keys(keys: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.
     rest, shard = np.divmod(keys, MAX_SHARDS)
     idx, source = np.divmod(rest, len(SOURCES))
     return idx, source, shard
+
+
+@dataclass(frozen=True)
+class SourceDraw:
+    """Rows to draw from one source ring, with that source's size and priority mass over every shard, so a
+    row's importance weight is the same whichever shard holds it: ``(size * p / mass) ** -beta``."""
+
+    rows: int
+    size: int
+    mass: float
+
+
+@dataclass(frozen=True)
+class TableCounts:
+    """One table's numbers, for the learner's bookkeeping and its sampling plan over all shards."""
+
+    size: int  # rows held
+    env_inserted: int  # env transitions ever inserted (demos are not env steps), held or pruned
+    inserted: int  # rows ever inserted, demos included (they fund samples like any row)
+    settled: int  # rows the rate limiter counts as already sampled (restored from disk)
+    sampled: int  # rows drawn
+    sizes: dict[str, int]  # rows held per source
+    mass: dict[str, float]  # priority mass per source (the ring's size without prioritized replay)
+
+
+def split_sources(
+    sizes: dict[str, int], fractions: dict[str, float], rows: int, rng: np.random.Generator
+) -> dict[str, int]:
+    """How many of ``rows`` come from each source: the configured ``fractions`` renormalised over the
+    sources that hold data (by size where none of them has a fraction, or without fractions)."""
+    present = [s for s in SOURCES if sizes.get(s, 0) > 0]
+    if not present:
+        return {}
+    weights = np.array([fractions.get(s, 0.0) for s in present]) if fractions else np.zeros(len(present))
+    if weights.sum() == 0:
+        weights = np.array([sizes[s] for s in present], float)
+    counts = rng.multinomial(rows, weights / weights.sum())
+    return dict(zip(present, counts.tolist(), strict=True))
 
 
 @dataclass
@@ -121,44 +159,51 @@ class Table:
         self.settled_inserts = sum(self.stats.inserted.values())
         self.stats.sampled = dict.fromkeys(SOURCES, 0)
 
-    def source_counts(self, batch_size: int, rng: np.random.Generator) -> dict[str, int]:
-        """How many rows of the batch come from each source (configured fractions over non-empty rings)."""
+    def counts(self) -> TableCounts:
+        """Sizes, masses and the rate limiter's counters of this table."""
         sizes = self.sizes()
-        present = [s for s in SOURCES if sizes[s] > 0]
-        if self.cfg.source_fractions:
-            weights = np.array([self.cfg.source_fractions.get(s, 0.0) for s in present])
-            if weights.sum() == 0:
-                weights = np.array([sizes[s] for s in present], float)
-        else:
-            weights = np.array([sizes[s] for s in present], float)
-        counts = rng.multinomial(batch_size, weights / weights.sum())
-        return dict(zip(present, counts.tolist(), strict=True))
+        mass = {s: (self.trees[s].total if self.cfg.prioritized else float(n)) for s, n in sizes.items() if n}
+        inserted = self.stats.inserted
+        return TableCounts(
+            self.size, sum(n for s, n in inserted.items() if s != "demo"), sum(inserted.values()),
+            self.settled_inserts, sum(self.stats.sampled.values()), sizes, mass,
+        )  # fmt: skip
 
     def sample(self, batch_size: int, rng: np.random.Generator) -> SampleBatch | None:
-        """Draw a batch, or ``None`` if the rate limiter says not yet."""
+        """Draw a batch from this table alone, or ``None`` if the rate limiter says not yet (importance
+        weights normalised by the batch's largest)."""
         if not self.can_sample(batch_size):
             self.stats.rejected += 1
             return None
-        parts: list[dict[str, NDArray[np.generic]]] = []
-        for source, k in self.source_counts(batch_size, rng).items():
-            if k:
-                parts.append(self._sample_source(source, k, rng))
-                self.stats.sampled[source] += k
+        c = self.counts()
+        split = split_sources(c.sizes, self.cfg.source_fractions, batch_size, rng)
+        batch = self.draw({s: SourceDraw(k, c.sizes[s], c.mass[s]) for s, k in split.items() if k}, rng)
+        return normalise_weights(batch)
+
+    def draw(self, plan: dict[str, SourceDraw], rng: np.random.Generator) -> SampleBatch:
+        """Exactly ``plan[source].rows`` rows of each source (the caller keeps the rate limit), each with
+        its unnormalised importance weight against the plan's global size and mass."""
+        parts = [
+            self._draw_source(source, d, rng) for source, d in plan.items() if d.rows and source in self.rings
+        ]
+        for source, d in plan.items():
+            if source in self.rings:
+                self.stats.sampled[source] += d.rows
         out = {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
         out.pop("actor_index")
         return SampleBatch(**out)
 
-    def _sample_source(self, source: str, k: int, rng: np.random.Generator) -> dict[str, NDArray[np.generic]]:
-        ring, s = self.rings[source], SOURCES.index(source)
+    def _draw_source(
+        self, source: str, d: SourceDraw, rng: np.random.Generator
+    ) -> dict[str, NDArray[np.generic]]:
+        ring, s, k = self.rings[source], SOURCES.index(source), d.rows
         if self.cfg.prioritized:
             tree = self.trees[source]
             mass = (np.arange(k) + rng.random(k)) * (tree.total / k)  # stratified, as Schaul et al.
             slots = np.minimum(tree.find(np.minimum(mass, tree.total * (1 - 1e-12))), ring.capacity - 1)
             first = ring.total - ring.size
             idx = first + (slots - first % ring.capacity) % ring.capacity
-            prob = tree.get(slots) / tree.total
-            weights = (ring.size * prob) ** (-self.cfg.priority_beta)
-            weights = weights / weights.max()
+            weights = (d.size * tree.get(slots) / d.mass) ** (-self.cfg.priority_beta)
         else:
             idx = ring.total - ring.size + rng.integers(0, ring.size, k)
             weights = np.ones(k)
@@ -186,3 +231,8 @@ class Table:
         if updated:
             self.max_priority = max(self.max_priority, float(prio.max()))
         return updated
+
+
+def normalise_weights(batch: SampleBatch) -> SampleBatch:
+    """The batch with its importance weights divided by their largest (one normalisation per batch)."""
+    return replace(batch, weights=(batch.weights / batch.weights.max()).astype(np.float32))

@@ -10,7 +10,7 @@ from learner.batch import SOURCES
 class ReplayConfig(BaseModel):
     """One table per task; inside a table one ring per source, so sim data never evicts real data."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     capacity: int = Field(300_000, ge=1, description="transitions per source ring per table per shard")
     source_capacity: dict[str, int] = Field(default_factory=dict, description="per-source overrides")

@@ -17,6 +17,7 @@ from typing import Any
 
 import ray
 import torch
+from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
 from actors.evaluate import EvalResult
 from actors.rerun_log.viewer import how_to_open, resolve
@@ -46,7 +47,49 @@ from learner.ddpg import DDPGLearner
 log = logging.getLogger(__name__)
 RemoteShard = ray.remote(ReplayShard)
 REMOTE_ERRORS = (ray.exceptions.RayError, ray.exceptions.GetTimeoutError)
+RESTART_WINDOW_S = 15.0  # calls bouncing off one restarting actor process within this count once
 RemoteWeightStore = ray.remote(WeightStore)
+
+
+def held_run(run_dir: Path) -> str | None:
+    """What of an earlier run ``run_dir`` holds (a checkpoint, replay segments), or None."""
+    if (run_dir / "checkpoint").exists() or (run_dir / ".checkpoint.old").exists():
+        return "a checkpoint"
+    if any((run_dir / "replay").glob("shard-*/segment-*")):
+        return "replay segments"
+    return None
+
+
+class RemoteGone(RuntimeError):
+    """A remote part of the run failed every call for longer than ``run.remote_grace_s``."""
+
+
+class RemoteHealth:
+    """Per remote part (``replay``, ``weight store``): failed calls are counted and logged once per outage;
+    a part that fails every call for longer than ``grace_s`` raises :class:`RemoteGone`."""
+
+    def __init__(self, grace_s: float) -> None:
+        self.grace_s = grace_s
+        self.failures: dict[str, int] = {}
+        self._down_since: dict[str, float] = {}
+
+    def failed(self, part: str, exc: BaseException) -> None:
+        """Count a failed call to ``part``; raise :class:`RemoteGone` once its outage outlasts the grace."""
+        now = time.monotonic()
+        self.failures[part] = self.failures.get(part, 0) + 1
+        since = self._down_since.setdefault(part, now)
+        if since == now:
+            log.warning("%s did not answer (%s); retrying or skipping", part, type(exc).__name__)
+        if now - since > self.grace_s:
+            raise RemoteGone(
+                f"the {part} has not answered for {now - since:.0f} s (run.remote_grace_s = "
+                f"{self.grace_s:g}): stopping; the checkpoint keeps the run for --resume"
+            )
+
+    def ok(self, part: str) -> None:
+        """A call to ``part`` succeeded: its outage, if any, is over."""
+        if self._down_since.pop(part, None) is not None:
+            log.warning("%s answers again (%d failed calls so far)", part, self.failures[part])
 
 
 class Trainer:
@@ -60,6 +103,11 @@ class Trainer:
         if resume and init_from is not None:
             raise ValueError("--resume and --init-from exclude each other: resume continues a run")
         self.cfg, self.run_dir = cfg, Path(run_dir)
+        if not resume and held_run(self.run_dir):
+            raise ValueError(
+                f"{self.run_dir} already holds a run ({held_run(self.run_dir)}): continue it with --resume, "
+                "or give a new --run-dir (a new run never restores an old run's replay)"
+            )
         torch.set_num_threads(cfg.learner.torch_threads)
         self.tasks: dict[str, TaskState] = {}
         for i, tc in enumerate(cfg.all_tasks()):
@@ -83,6 +131,8 @@ class Trainer:
             self._restore()
         self.stop_event = threading.Event()
         self.diverged = False
+        self.health = RemoteHealth(cfg.run.remote_grace_s)
+        self.gone: str | None = None  # why the run stopped early, if a remote part was gone
 
     def _store_demos(self, task: TaskState) -> None:
         if not task.demos:
@@ -119,8 +169,12 @@ class Trainer:
         log.info(how_to_open(self.cfg.rerun, self.rerun_cfg, self.run_dir))
         rc = self.cfg.replay
         specs = {n: t.spec.table() for n, t in self.tasks.items()}
+        # the replay (and its files) and the weight store live on the driver's node, wherever Ray starts
+        here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=True)
         self.shards = [
-            RemoteShard.options(num_cpus=0, max_restarts=-1, max_task_retries=0, name=None).remote(
+            RemoteShard.options(
+                num_cpus=0, max_restarts=-1, max_task_retries=0, name=None, scheduling_strategy=here
+            ).remote(
                 specs,
                 rc,
                 shard=k,
@@ -129,9 +183,9 @@ class Trainer:
             )
             for k in range(rc.shards)
         ]
-        self.store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1).remote()
+        self.store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1, scheduling_strategy=here).remote()
         run, prefetch = self.cfg.run, self.cfg.learner.prefetch_batches
-        self.replay = ReplayClient(self.shards, run.call_timeout_s, seed=run.seed, prefetch=prefetch)
+        self.replay = ReplayClient(self.shards, rc, run.call_timeout_s, seed=run.seed, prefetch=prefetch)
         self.replay.refresh()  # the rows a resumed run restored
         self.steps_offset = max(self.env_steps_before - int(sum(self.replay.inserted.values())), 0)
         for task in self.tasks.values():
@@ -157,7 +211,14 @@ class Trainer:
         )
 
     def _publish(self, task: TaskState) -> None:
-        publish(self.store, task.name, task.learner.publish(), self.cfg.run.call_timeout_s)
+        """Broadcast the task's weights; a store that does not answer is skipped (the next publish, a
+        newer version, tries again)."""
+        try:
+            publish(self.store, task.name, task.learner.publish(), self.cfg.run.call_timeout_s)
+        except REMOTE_ERRORS as e:
+            self.health.failed("weight store", e)
+        else:
+            self.health.ok("weight store")
 
     def _supervise(self, task: TaskState) -> None:
         """Restart actors whose loop ended with an error (env exception, killed process)."""
@@ -170,6 +231,15 @@ class Trainer:
             try:
                 ray.get(ref, timeout=self.cfg.run.call_timeout_s)
                 continue  # a clean return only happens at shutdown
+            except ray.exceptions.ActorUnavailableError:
+                # Ray is restarting the process (killed, crashed): calls bounce until it is up, and they
+                # count as one restart however many bounce within RESTART_WINDOW_S
+                now = time.monotonic()
+                if now - task.unavailable_since.get(i, -math.inf) > RESTART_WINDOW_S:
+                    task.unavailable_since[i] = now
+                    task.restarts += 1
+                task.runs[i] = task.actors[i].run.remote()
+                continue
             except ray.exceptions.ActorDiedError as e:
                 log.warning("actor %s-sim-%d died (%s); starting a new one", task.name, i, type(e).__name__)
                 task.actors[i] = self._make_actor(task, i)
@@ -197,13 +267,17 @@ class Trainer:
         try:
             batch = self.replay.next_batch(task.name, task.cfg.agent.batch_size)
         except REMOTE_ERRORS as e:  # a shard restarting: it comes back with its data, ask again later
-            log.warning("replay did not answer a sample (%s); retrying", type(e).__name__)
+            self.health.failed("replay", e)
             return False
+        self.health.ok("replay")
         if batch is None:
             return False
         result = task.learner.update(batch)
         if self.cfg.replay.prioritized:
-            self.replay.update_priorities(task.name, batch.keys, result.td_abs)
+            try:
+                self.replay.update_priorities(task.name, batch.keys, result.td_abs)
+            except REMOTE_ERRORS as e:  # those rows keep their old priority
+                self.health.failed("replay", e)
         if task.learner.updates % self.cfg.learner.publish_every == 0:
             self._publish(task)
         self.last_losses[task.name] = {"critic_loss": result.critic_loss, "mean_q": result.mean_q}
@@ -303,6 +377,7 @@ class Trainer:
             "env_steps_per_s": steps_rate,
             "updates_per_s": upd_rate,
             "tasks": tasks,
+            "remote_failures": dict(self.health.failures),
             **({"rig": self.rig.poll()} if self.rig is not None else {}),
         }
 
@@ -325,7 +400,7 @@ class Trainer:
                     try:
                         self.replay.refresh()
                     except REMOTE_ERRORS as e:
-                        log.warning("replay did not answer a size query (%s)", type(e).__name__)
+                        self.health.failed("replay", e)
                     env_steps = self._env_steps()
                     last_refresh = now
                 if rc.max_env_steps is not None and env_steps >= rc.max_env_steps:
@@ -355,6 +430,9 @@ class Trainer:
                     time.sleep(0.005)  # back off while replay fills up or the update ratio holds us
         except KeyboardInterrupt:
             log.warning("interrupted: writing the final checkpoint")
+        except RemoteGone as e:
+            log.error("%s", e)
+            self.gone = str(e)
         except FloatingPointError as e:  # a diverged learner: keep the last good checkpoint on disk
             log.error("learner diverged (%s); %s keeps the last finite state", e, self.run_dir / "checkpoint")
             self.diverged = True
@@ -364,7 +442,8 @@ class Trainer:
             self._shutdown(progress)
             if previous_sigterm is not None:
                 signal.signal(signal.SIGTERM, previous_sigterm)
-        return {**snapshot, "env_steps": env_steps, "updates": self.updates, "run_dir": str(self.run_dir)}
+        out = {**snapshot, "env_steps": env_steps, "updates": self.updates, "run_dir": str(self.run_dir)}
+        return {**out, "gone": self.gone}
 
     def _shutdown(self, progress: Progress) -> None:
         now = time.monotonic()
@@ -374,10 +453,16 @@ class Trainer:
         ray.wait(refs, num_returns=len(refs), timeout=self.cfg.run.call_timeout_s)
         if self.rig is not None:  # e-stop, then deliver its spool before the final checkpoint
             self.rig.stop(self.cfg.run.call_timeout_s)
-        self.replay.refresh()
+        try:
+            self.replay.refresh()
+        except REMOTE_ERRORS as e:  # the checkpoint counts the env steps it last saw
+            log.warning("replay did not answer at shutdown (%s)", type(e).__name__)
         if not self.diverged:
             self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
-        ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
+        try:
+            ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
+        except REMOTE_ERRORS as e:  # a shard that cannot sync loses at most its last persist interval
+            log.warning("a replay shard did not sync at shutdown (%s)", type(e).__name__)
         progress.close()
         self.rerun.close()
 

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from distributed.persistence import SegmentLog
-from distributed.replay import Table
+from distributed.replay import SourceDraw, Table, TableCounts
 from distributed.replay_config import ReplayConfig
 from learner.batch import SOURCES, SampleBatch, TransitionBatch
 
@@ -69,6 +69,7 @@ class ReplayShard:
         # spec: (obs_dim, act_dim) or (obs_dim, act_dim, reward_dim) for a multi-objective task
         self.tables = {task: Table(*spec[:2], cfg, shard, *spec[2:]) for task, spec in specs.items()}
         self.restored_rows = 0
+        self.unfit_records = 0  # intact records on disk that this run's tables could not hold
         self.keys, self.duplicates = SeenKeys(), 0
         self.log: SegmentLog | None = None
         if persist_dir is not None and cfg.persist:
@@ -76,10 +77,16 @@ class ReplayShard:
                 Path(persist_dir), segment_rows=cfg.segment_rows, interval_s=cfg.persist_interval_s
             )
             for task, batch, key in self.log.replay():
-                if task in self.tables:
+                if task not in self.tables:
+                    continue
+                try:
                     self.restored_rows += self.tables[task].insert(batch)
-                    if key is not None:
-                        self.keys.add(key)
+                except ValueError as e:  # an intact record this table cannot hold (an obs-size change)
+                    self.unfit_records += 1
+                    log.warning("replay shard %d: a %s record does not fit its table (%s)", shard, task, e)
+                    continue
+                if key is not None:
+                    self.keys.add(key)
             for (task, source), rows in self.log.pruned.items():  # rows ever inserted, not only those held
                 if task in self.tables:
                     self.tables[task].stats.inserted[source] += rows
@@ -121,28 +128,26 @@ class ReplayShard:
         """A batch from ``task``'s table, or ``None`` while the rate limiter holds sampling back."""
         return self._table(task).sample(batch_size, self.rng)
 
-    def sample_many(self, task: str, batch_size: int, count: int) -> list[SampleBatch]:
-        """Up to ``count`` batches in one call (fewer, possibly none, when the rate limiter stops it)."""
-        out = []
-        for _ in range(count):
-            batch = self.sample(task, batch_size)
-            if batch is None:
-                break
-            out.append(batch)
-        return out
-
     def update_priorities(self, task: str, keys: NDArray[np.int64], td_abs: NDArray[np.floating]) -> int:
         """Forward priority updates to ``task``'s table."""
         return self._table(task).update_priorities(keys, td_abs)
 
-    def counts(self) -> dict[str, tuple[int, int]]:
-        """``(rows held, env transitions inserted)`` per task (demos are not env steps; a restored shard
-        counts every row its log was ever given, held or pruned): one cheap call for the learner's
-        bookkeeping."""
-        return {
-            task: (t.size, sum(n for s, n in t.stats.inserted.items() if s != "demo"))
-            for task, t in self.tables.items()
-        }
+    def counts(self) -> dict[str, TableCounts]:
+        """Each table's sizes, priority masses and rate-limiter counters (a restored shard counts every
+        row its log was ever given, held or pruned): one cheap call for the learner's bookkeeping and its
+        sampling plan over all shards."""
+        return {task: t.counts() for task, t in self.tables.items()}
+
+    def draw_many(self, task: str, plan: dict[str, SourceDraw], count: int) -> list[SampleBatch]:
+        """``count`` draws of ``plan`` from ``task``'s table (the learner's client keeps the rate limit
+        over all shards); fewer only if this shard holds none of the plan's sources."""
+        out = []
+        for _ in range(count):
+            batch = self._table(task).draw(plan, self.rng)
+            if batch is None:
+                break
+            out.append(batch)
+        return out
 
     def stats(self) -> dict[str, Any]:
         """Sizes, insert/sample counts per source and the newest policy version seen per actor."""
@@ -153,6 +158,7 @@ class ReplayShard:
                 "sampled": dict(t.stats.sampled),
                 "actor_versions": dict(t.stats.actor_versions),
                 "corrupt_records": self.log.corrupt_records if self.log else 0,
+                "unfit_records": self.unfit_records,
                 "duplicates": self.duplicates,
             }
             for task, t in self.tables.items()

@@ -32,6 +32,7 @@ class TaskState:
     best_return: float = -math.inf
     best_key: tuple[float, ...] = (-math.inf,)
     restarts: int = 0
+    unavailable_since: dict[int, float] = field(default_factory=dict)  # actor -> its last counted restart
     demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)
     scenarios: list[Scenario] | None = None  # what evaluation flies instead of seeded episodes
     cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin

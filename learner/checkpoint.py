@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import os
 import shutil
 import tempfile
@@ -10,6 +11,8 @@ from pathlib import Path
 from typing import Any
 
 import torch
+
+log = logging.getLogger(__name__)
 
 
 class CheckpointError(RuntimeError):
@@ -55,9 +58,15 @@ def save_checkpoint(directory: Path, tensors: dict[str, Any], meta: dict[str, An
 def load_checkpoint(directory: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     """Return ``(tensors, meta)`` from ``directory``; never unpickles arbitrary objects.
 
-    Raises :class:`CheckpointError` naming the file that is missing or corrupt.
+    A save that crashed between its two renames leaves no ``directory`` but the complete previous one as
+    ``.NAME.old`` beside it: that one is loaded (and logged). Raises :class:`CheckpointError` naming the
+    file that is missing or corrupt.
     """
     directory = Path(directory)
+    old = directory.with_name(f".{directory.name}.old")
+    if not directory.exists() and (old / "meta.json").is_file():
+        log.warning("%s is missing (a save crashed mid-swap): loading the previous one, %s", directory, old)
+        directory = old
     meta_path = directory / "meta.json"
     if not meta_path.is_file():
         raise CheckpointError(f"{meta_path}: no checkpoint here (meta.json missing)")

@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field
 class AgentConfig(BaseModel):
     """DDPG (Lillicrap et al. 2016) with TD3 (Fujimoto et al. 2018) as an option."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     algo: Literal["ddpg", "td3"] = "ddpg"
     actor_hidden: tuple[int, ...] = Field((400, 300), min_length=1)

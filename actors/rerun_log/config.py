@@ -12,7 +12,7 @@ Mode = Literal["save", "spawn", "connect", "serve", "off"]
 class RerunConfig(BaseModel):
     """Rerun logging of a run. The driver fills ``recording_id`` and ``rrd_dir`` before actors start."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     mode: Mode = Field("save", description="save: .rrd files in RUN_DIR/rerun; off: nothing is logged")
     address: str | None = Field(

@@ -11,6 +11,7 @@ from pathlib import Path
 from actors.rerun_log.config import RerunConfig
 
 RRD_SUBDIR = "rerun"
+LOOPBACK = "127.0.0.1"
 
 
 def rerun_executable() -> str:
@@ -19,11 +20,28 @@ def rerun_executable() -> str:
     return str(local) if local.exists() else shutil.which("rerun") or "rerun"
 
 
+def spawn_viewer(port: int, bind: str = LOOPBACK) -> None:
+    """Start a native viewer whose gRPC server listens on ``bind:port``; returns once it accepts connections.
+
+    ``rr.spawn`` has no bind argument and its ``rerun --port PORT`` listens on 0.0.0.0 (the CLI's default,
+    no auth); this is the same launch (``rerun_bindings.spawn``, which ``rr.spawn`` calls) plus ``--bind``.
+    If a viewer already listens on ``port`` it is used as it is.
+    """
+    import rerun_bindings
+
+    rerun_bindings.spawn(
+        port=port,
+        executable_path=rerun_executable(),
+        extra_args=["--bind", bind],
+        extra_env=[("RERUN_APP_ONLY", "true")],  # what rr.spawn passes: the viewer skips analytics prompts
+    )
+
+
 def resolve(cfg: RerunConfig, run_dir: Path) -> RerunConfig:
     """The config every process of the run gets: one recording id; spawn/serve become connect.
 
-    ``spawn`` starts a native viewer on ``grpc_port``; ``serve`` starts a gRPC + web viewer server bound
-    to ``address`` (default 127.0.0.1). Both are started here, once, by the driver.
+    ``spawn`` starts a native viewer listening on 127.0.0.1:``grpc_port``; ``serve`` starts a gRPC + web
+    viewer server bound to ``address`` (default 127.0.0.1). Both are started here, once, by the driver.
     """
     if cfg.mode == "off":
         return cfg
@@ -31,18 +49,16 @@ def resolve(cfg: RerunConfig, run_dir: Path) -> RerunConfig:
     if cfg.mode == "save":
         update["rrd_dir"] = str(Path(run_dir) / RRD_SUBDIR)
     elif cfg.mode == "spawn":
-        import rerun as rr
-
-        rr.spawn(port=cfg.grpc_port, connect=False)
-        update |= {"mode": "connect", "address": f"127.0.0.1:{cfg.grpc_port}"}
+        spawn_viewer(cfg.grpc_port)
+        update |= {"mode": "connect", "address": f"{LOOPBACK}:{cfg.grpc_port}"}
     elif cfg.mode == "serve":
-        bind = cfg.address or "127.0.0.1"
+        bind = cfg.address or LOOPBACK
         subprocess.Popen(
             [rerun_executable(), "--serve-web", "--bind", bind, "--port", str(cfg.grpc_port),
              "--web-viewer-port", str(cfg.web_port)],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
         )  # fmt: skip
-        host = "127.0.0.1" if bind in ("0.0.0.0", "::") else bind
+        host = LOOPBACK if bind in ("0.0.0.0", "::") else bind
         update |= {"mode": "connect", "address": f"{host}:{cfg.grpc_port}"}
     elif cfg.address is None:
         raise ValueError("rerun.address: mode 'connect' needs HOST:PORT of a running viewer")

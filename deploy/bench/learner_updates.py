@@ -58,7 +58,7 @@ def learner_updates(s: LearnerSizes) -> dict[str, Any]:
     local.insert(TASK, data)
     remote = ray.remote(ReplayShard).options(num_cpus=0).remote(specs, rc)
     ray.get(remote.insert.remote(TASK, data))
-    client = ReplayClient([remote], cfg.run.call_timeout_s, prefetch=cfg.learner.prefetch_batches)
+    client = ReplayClient([remote], rc, cfg.run.call_timeout_s, prefetch=cfg.learner.prefetch_batches)
     client.refresh()
     learner = DDPGLearner(*PENDULUM_DIMS, agent)
     best_local = best_remote = 0.0

@@ -56,7 +56,7 @@ def replay_throughput(s: ReplaySizes) -> dict[str, Any]:
     try:
         ray_insert, single_sample = _measure(remote, call_remote, s)
         floor_s = timed_pipelined(remote.counts.remote, s.sample_calls, s.window)
-        client = ReplayClient([remote], timeout_s=60, prefetch=s.prefetch)
+        client = ReplayClient([remote], _config(s.capacity), timeout_s=60, prefetch=s.prefetch)
         client.refresh()
         client_s = timed(lambda: client.next_batch(TASK, s.batch), s.sample_calls)
         ray_sample = s.sample_calls * s.batch / client_s

@@ -14,7 +14,7 @@ LayoutKind = Literal["channel", "piers", "random"]
 
 
 class _Config(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 def _ordered(value: Range, info: object) -> Range:
@@ -68,8 +68,8 @@ class ShipConfig(_Config):
 
     @model_validator(mode="after")
     def _whole_substeps(self) -> ShipConfig:
-        ratio = self.control_period_s / self.substep_s
-        if abs(ratio - round(ratio)) > 1e-9:
+        ratio = self.control_period_s / self.substep_s  # inf for e.g. 1e300 / 1e-300: no whole multiple
+        if not np.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError("control_period_s must be a whole multiple of substep_s")
         return self
 

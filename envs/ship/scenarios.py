@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator
 
 from envs.ship.config import LayoutKind, ObstacleConfig
 from envs.ship.layouts import generate
@@ -67,21 +69,200 @@ class Scenario(_Strict):
 _LIST = TypeAdapter(list[Scenario])
 
 
+@dataclass(frozen=True)
+class DocumentLimits:
+    """How large a parsed YAML or JSON document may be, counted with every alias expanded (an alias is a
+    reference in memory, but whatever walks the document later, a JSON dump or a validator, expands it)."""
+
+    max_values: int  # every mapping, sequence, key and scalar counts one
+    max_chars: int  # characters of every string, keys included
+    max_depth: int  # mappings and sequences nested in each other
+
+    def too_deep(self) -> str:
+        """The message of a document nested deeper than ``max_depth``."""
+        return f"nested more than {self.max_depth} levels deep"
+
+
+SCENARIO_LIMITS = DocumentLimits(max_values=1_000_000, max_chars=16_000_000, max_depth=32)
+"""A scenario file: the shipped 300-scenario suites hold ~14 000 values in 280 kB."""
+
+
+class DocumentError(ValueError):
+    """A document past its :class:`DocumentLimits`: ``path`` leads to the field (``()`` = the top level),
+    ``where`` is that path dotted, ``what`` is wrong."""
+
+    def __init__(self, path: list[Any] | tuple[Any, ...], what: str) -> None:
+        self.path, self.where, self.what = tuple(path), dotted(path), what
+        super().__init__(f"{self.where}: {what}" if path else what)
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be read, parsed or validated: one line naming the file and the field."""
+
+
+def short(text: str, limit: int = 80) -> str:
+    """``text`` cut to ``limit`` characters (an error message stays short whatever the input holds)."""
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def dotted(path: list[Any] | tuple[Any, ...]) -> str:
+    """``["env", "kwargs", 0]`` -> ``env.kwargs.0``, each part and the number of parts bounded."""
+    parts = [short(str(p), 40) for p in path]
+    return ".".join(parts) if len(parts) <= 8 else ".".join(parts[:6]) + f"... ({len(parts)} levels)"
+
+
+def yaml_problem(err: yaml.YAMLError) -> str:
+    """One line for a YAML error: what is wrong and where (PyYAML's own message spans several lines)."""
+    if isinstance(err, yaml.MarkedYAMLError):
+        text = err.problem or err.context or type(err).__name__
+        mark = err.problem_mark or err.context_mark
+        if mark is not None:
+            text += f" at line {mark.line + 1}, column {mark.column + 1}"
+    else:
+        text = (str(err).splitlines() or [type(err).__name__])[0]
+    return short(" ".join(text.split()), 200)
+
+
+class _LimitedLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that stops composing past ``max_depth`` levels instead of recursing until
+    Python's ``RecursionError``."""
+
+    def __init__(self, stream: str, limits: DocumentLimits) -> None:
+        super().__init__(stream)
+        self.limits, self.path = limits, []
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+        if parent is None:
+            return super().compose_node(parent, index)
+        # a mapping value comes with its key node, a sequence item with its position, a key with None
+        part = index.value if isinstance(index, yaml.ScalarNode) else "?" if index is None else index
+        self.path.append(part)
+        try:
+            if len(self.path) > self.limits.max_depth:
+                raise DocumentError(self.path, self.limits.too_deep())
+            return super().compose_node(parent, index)
+        finally:
+            self.path.pop()
+
+
+def check_document(data: Any, limits: DocumentLimits, hint: str = " (a YAML alias bomb?)") -> None:
+    """Raise :class:`DocumentError` if ``data``, with every shared (aliased) part counted each time it
+    appears, is larger or deeper than ``limits`` or contains itself. Each shared part is walked once."""
+    seen: dict[int, tuple[int, int, int]] = {}  # id -> (values, chars, height) of a walked container
+    open_: set[int] = set()
+
+    def visit(obj: Any, path: list[Any]) -> tuple[int, int, int]:
+        if isinstance(obj, str | bytes):
+            return 1, len(obj), 0
+        if not isinstance(obj, dict | list | tuple | set | frozenset):
+            return 1, 0, 0
+        if id(obj) in open_:
+            raise DocumentError(path, "the document contains itself (a recursive YAML alias)")
+        if id(obj) in seen:
+            values, chars, height = seen[id(obj)]
+        else:
+            if len(path) >= limits.max_depth:
+                raise DocumentError(path, limits.too_deep())
+            open_.add(id(obj))
+            values, chars, height = 1, 0, 1
+            for key, value in obj.items() if isinstance(obj, dict) else enumerate(obj):
+                if isinstance(obj, dict):
+                    values, chars = values + 1, chars + (len(key) if isinstance(key, str) else 0)
+                v, c, h = visit(value, [*path, key])
+                values, chars, height = values + v, chars + c, max(height, h + 1)
+                if values > limits.max_values:
+                    raise DocumentError(
+                        path, f"the document expands to more than {limits.max_values:,} values{hint}"
+                    )
+                if chars > limits.max_chars:
+                    raise DocumentError(
+                        path,
+                        f"the document expands to more than {limits.max_chars:,} characters of text{hint}",
+                    )
+            open_.discard(id(obj))
+            seen[id(obj)] = values, chars, height
+        if len(path) + height > limits.max_depth:
+            raise DocumentError(path, limits.too_deep())
+        return values, chars, height
+
+    visit(data, [])
+
+
+def load_yaml_limited(text: str, limits: DocumentLimits) -> Any:
+    """``yaml.safe_load(text)`` within ``limits``: raises :class:`DocumentError` past them, and
+    ``yaml.YAMLError`` for text that is not YAML or holds a tag safe loading refuses."""
+    loader = _LimitedLoader(text, limits)
+    try:
+        data = loader.get_single_data()
+    finally:
+        loader.dispose()
+    check_document(data, limits)
+    return data
+
+
 def parse_scenarios(data: Any) -> list[Scenario]:
     """Validate a list of scenario mappings; raises ``pydantic.ValidationError`` naming the bad field."""
     scenarios = _LIST.validate_python(data)
-    names = [s.name for s in scenarios]
-    if len(set(names)) != len(names):
-        raise ValueError(f"scenario names must be unique, got {names}")
+    repeated = sorted(name for name, k in Counter(s.name for s in scenarios).items() if k > 1)
+    if repeated:
+        shown = ", ".join(repr(short(n, 40)) for n in repeated[:5]) + (", ..." if len(repeated) > 5 else "")
+        raise ValueError(f"scenario names must be unique, repeated: {shown}")
     return scenarios
 
 
+def _validation_line(err: ValidationError, data: Any) -> str:
+    """``scenario 3 (east-offset): start.u: Input should be greater than 0 (+2 more)``."""
+    first = err.errors()[0]
+    loc, where = first["loc"], "(top level)"
+    if loc and isinstance(loc[0], int):
+        item = data[loc[0]] if loc[0] < len(data) else None
+        name = item.get("name") if isinstance(item, dict) else None
+        where = f"scenario {loc[0]}" + (f" ({short(name, 40)})" if isinstance(name, str) else "")
+        if len(loc) > 1:
+            where += f": {dotted(loc[1:])}"
+    kind = "unknown key" if first["type"] == "extra_forbidden" else short(" ".join(first["msg"].split()), 200)
+    more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
+    return f"{where}: {kind}{more}"
+
+
 def load_scenarios(path: str | Path) -> list[Scenario]:
-    """Read scenarios from a ``.json`` or ``.yaml``/``.yml`` file."""
+    """Read scenarios from a ``.json`` or ``.yaml``/``.yml`` file. Whatever is wrong with the file (it
+    cannot be read, is not JSON/YAML, holds a Python tag, is larger or deeper than
+    :data:`SCENARIO_LIMITS`, a bad field) raises :class:`ScenarioError`: one line, the file first."""
     path = Path(path)
-    text = path.read_text()
-    data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
-    return parse_scenarios(data)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(f"{path}: cannot read the file ({short(str(e), 200)})") from None
+    try:
+        if path.suffix == ".json":
+            try:
+                data = json.loads(text)
+            except RecursionError:
+                raise DocumentError((), SCENARIO_LIMITS.too_deep()) from None
+            check_document(data, SCENARIO_LIMITS, hint="")
+        else:
+            data = load_yaml_limited(text, SCENARIO_LIMITS)
+    except DocumentError as e:
+        if e.path and isinstance(e.path[0], int):  # the top level is a list: name the scenario
+            rest = f": {dotted(e.path[1:])}" if len(e.path) > 1 else ""
+            raise ScenarioError(short(f"{path}: scenario {e.path[0]}{rest}: {e.what}", 500)) from None
+        raise ScenarioError(short(f"{path}: {e}", 500)) from None
+    except json.JSONDecodeError as e:
+        where = f"line {e.lineno}, column {e.colno}"
+        raise ScenarioError(f"{path}: not valid JSON ({e.msg} at {where})") from None
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{path}: not valid YAML ({yaml_problem(e)})") from None
+    if not isinstance(data, list):
+        raise ScenarioError(f"{path}: the top level must be a list of scenarios")
+    try:
+        return parse_scenarios(data)
+    except ValidationError as e:
+        raise ScenarioError(short(f"{path}: {_validation_line(e, data)}", 500)) from None
+    except ValueError as e:
+        raise ScenarioError(short(f"{path}: {e}", 500)) from None
 
 
 def save_scenarios(path: str | Path, scenarios: list[Scenario]) -> None:

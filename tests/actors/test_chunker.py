@@ -65,3 +65,44 @@ def test_no_step_is_lost_over_many_episodes():
     rows += sum(len(b) for b in c.flush())
     pending_windows = int(c.count.sum())  # steps whose n-step window is still open
     assert rows + pending_windows == 400
+
+
+def test_cutting_the_episodes_emits_the_open_windows_as_truncated_and_none_spans_the_reset():
+    """The issue's reproduction: after an env failure the env is reset under the chunker; before, the next
+    3-step window ran from obs 100 of the old episode to next_obs 1 of the new one."""
+    c = _chunker(3)
+    for t in range(5):
+        _step(c, t)  # 3 full windows emitted per env, 2 steps (t=3, 4) still open
+    (b,) = c.cut_episodes()
+    assert len(b) == 4 and b.truncated.all() and not b.terminated.any()  # windows from t=3 and t=4
+    env0 = b.obs[:, 0] < 50
+    assert sorted(b.obs[env0, 0].tolist()) == [3.0, 4.0] and set(b.next_obs[env0, 0].tolist()) == {5.0}
+    assert sorted(b.discount[env0].tolist()) == [0.25, 0.5]
+    assert b.reward[env0].tolist() == pytest.approx([4.0 + 0.5 * 5.0, 5.0])  # rewards of t=3, 4
+    after = []
+    for t in range(50, 55):  # a fresh episode: obs 50.. (and 150..)
+        after += _step(c, t)
+    obs, nxt = np.concatenate([x.obs[:, 0] for x in after]), np.concatenate([x.next_obs[:, 0] for x in after])
+    assert obs.min() >= 50 and np.all(nxt - obs == 3)  # every window lies inside the new episode
+    assert c.cut_episodes() != [] and c.cut_episodes() == []  # nothing twice
+
+
+def test_the_acting_loops_reset_hands_back_what_the_cut_episodes_held():
+    import gymnasium as gym
+
+    from actors.loop import ActingLoop
+    from actors.noise import ActionNoise, NoiseConfig
+    from actors.policy import LocalPolicy
+
+    env = gym.make_vec("Pendulum-v1", num_envs=2, vectorization_mode="sync")
+    chunker = TransitionChunker(2, 3, 1, gamma=0.9, n_step=3, chunk_size=1, source="sim", actor_id="a")
+    rng = np.random.default_rng(0)
+    loop = ActingLoop(env, LocalPolicy(3, 1, (8,)), ActionNoise(NoiseConfig(), 2, 1, rng), chunker,
+                      warmup_steps=0, rng=rng)  # fmt: skip
+    loop.reset(seed=0)
+    emitted = [b for _ in range(4) for b in loop.step()]
+    pending = loop.reset(seed=1)
+    rows = sum(len(b) for b in emitted + pending)
+    assert rows == 8 and all(b.truncated.all() for b in pending)  # every step, each in exactly one row
+    assert sum(len(b) for b in pending) == 4  # the two open windows per env (steps 3 and 4)
+    env.close()

@@ -9,7 +9,7 @@ import pytest
 from distributed.persistence import HEADER, decode_payload, encode_record
 from distributed.replay_config import ReplayConfig
 from distributed.shard import ReplayShard, SeenKeys
-from tests.distributed.helpers import make_batch
+from tests.distributed.helpers import held, make_batch
 
 SPECS = {"mav": (3, 2)}
 
@@ -31,7 +31,7 @@ def test_a_resent_key_is_acknowledged_but_stored_once():
     shard = _shard()
     for seq in (0, 1, 1, 0, 2):
         assert shard.insert("mav", _real(seq), key=f"rig0:{seq}") is False
-    assert shard.counts() == {"mav": (12, 12)}
+    assert held(shard) == {"mav": (12, 12)}
     assert _rewards(shard) == list(range(12))
     assert shard.duplicates == 2 and shard.stats()["mav"]["duplicates"] == 2
 
@@ -42,7 +42,7 @@ def test_keys_are_per_actor_and_unkeyed_batches_are_always_stored():
     shard.insert("mav", make_batch(4, start=100, source="real", actor_id="rig1"), key="rig1:0")
     shard.insert("mav", make_batch(4, start=200))
     shard.insert("mav", make_batch(4, start=200))
-    assert shard.counts()["mav"] == (16, 16) and shard.duplicates == 0
+    assert held(shard)["mav"] == (16, 16) and shard.duplicates == 0
 
 
 def test_out_of_order_keys_inside_the_window_are_each_stored_once():
@@ -74,7 +74,7 @@ def test_restarted_shard_rebuilds_its_keys_from_the_segment_log(tmp_path):
     assert b.duplicates == 2 and _rewards(b) == list(range(24))
     c = _shard(tmp_path)
     c.insert("mav", _real(5), key="rig0:5")
-    assert c.duplicates == 1 and c.counts()["mav"] == (24, 24)
+    assert c.duplicates == 1 and held(c)["mav"] == (24, 24)
 
 
 def test_records_without_a_key_still_decode():
@@ -90,4 +90,4 @@ def test_malformed_keys_are_refused(key):
     shard = _shard()
     with pytest.raises(ValueError, match="actor_id:seq"):
         shard.insert("mav", _real(0), key=key)
-    assert shard.counts()["mav"] == (0, 0)
+    assert held(shard)["mav"] == (0, 0)

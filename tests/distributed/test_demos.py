@@ -48,12 +48,12 @@ def test_recorded_demos_are_checked_against_the_task(tmp_path) -> None:
 def test_demos_are_not_env_steps() -> None:
     from distributed.replay_config import ReplayConfig
     from distributed.shard import ReplayShard
-    from tests.distributed.helpers import make_batch
+    from tests.distributed.helpers import held, make_batch
 
     shard = ReplayShard({"t": (3, 2)}, ReplayConfig(min_size=1))
     shard.insert("t", make_batch(30, source="demo", actor_id="demo-t"))
     shard.insert("t", make_batch(7, actor_id="sim-0"))
-    assert shard.counts() == {"t": (37, 7)}  # rows held, env transitions inserted
+    assert held(shard) == {"t": (37, 7)}  # rows held, env transitions inserted
 
 
 @pytest.mark.ray
