@@ -38,5 +38,5 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/tether bench core
-	$(VENV)/bin/python -m envs.mav.bench
-	$(VENV)/bin/python -m envs.ship.bench
+	$(VENV)/bin/python -m deploy.bench.mav_env
+	$(VENV)/bin/python -m deploy.bench.ship_env

@@ -20,7 +20,7 @@ from deploy.config_loader import (
     override_config,
     resolve_config_path,
 )
-from deploy.rig_cli import add_rig_commands
+from deploy.rig.cli import add_rig_commands
 from learner.checkpoint import CheckpointError
 
 
@@ -145,7 +145,7 @@ def _bench(args: argparse.Namespace) -> int:
                 *(["--chaos-s", "90", "--resume-s", "45"] if args.quick else []),
             ]
         )
-    from deploy.bench_core import run_core_bench
+    from deploy.bench.core import run_core_bench
 
     run_core_bench(as_json=args.json, quick=args.quick)
     return 0

@@ -77,7 +77,7 @@ class TaskConfig(_Strict):
     actors: ActorConfig = ActorConfig()
     demos: list[str] = Field(
         default_factory=list,
-        description="folders of source=demo transitions (tether rig record, deploy.policies.record_demos)"
+        description="folders of source=demo transitions (tether rig record, deploy.studies.record_demos)"
         " stored in this task's replay when the run starts",
     )
     eval_scenarios: str | None = Field(

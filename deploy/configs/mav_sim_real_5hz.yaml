@@ -2,7 +2,7 @@
 # sim actors and the hardware actor flying the rig emulator as the "real" MAV, three times faster than
 # real time. The emulated MAV is one fixed airframe outside the sim's randomisation (slower motors, a
 # weaker battery, slower servos), so sim and "real" differ on purpose. The arms of the study set
-# replay.source_fractions (and actors.num_actors) on the command line: see deploy/policies/RESULTS.md.
+# replay.source_fractions (and actors.num_actors) on the command line: see deploy/studies/RESULTS.md.
 # The study's arms before 2026-12-17 ran without a tilt limit in the sim, which the rig has (80 deg); the
 # 2026-12-17 arms add --set env.kwargs.goal.max_tilt_deg=80. The recipe that met the goal (25 % real, actor lr
 # 1e-5, from MAV-StringClimb-v0-5hz-tilt80): RESULTS.md, "Keeping the sim prior, after the MDP fix".

@@ -3,7 +3,7 @@
 # loop can, and its policy holds a height. (At 5 Hz TD3 learns to swing on the string instead:
 # mav_string_climb_5hz.yaml.) Episodes are 30 s (600 steps) as at 5 Hz.
 # The reward is per step, so returns are 4x those at 5 Hz for the same climb: compare them only with the
-# baselines at the same rate (python -m deploy.policies.mav_baselines --hz 20 --episodes 50).
+# baselines at the same rate (python -m deploy.studies.mav_baselines --hz 20 --episodes 50).
 # gamma 0.995: a 10 s horizon at 20 Hz.
 env:
   id: tether/MAV-StringClimb-v0

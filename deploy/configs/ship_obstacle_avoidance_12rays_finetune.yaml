@@ -25,7 +25,7 @@ env:
         - {name: back, x_m: -87.5, y_m: 0, angle_deg: 180.0}
       sigma_m: 60.0
       contact_penalty: 50.0
-eval_scenarios: deploy/policies/scenarios/ship_layouts_val300.json   # picks best/ (validation, seed 123)
+eval_scenarios: envs/ship/suites/ship_layouts_val300.json   # picks best/ (validation, seed 123)
 agent:
   algo: td3
   actor_hidden: [256, 256]

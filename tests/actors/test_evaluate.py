@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from actors.evaluate import EvalResult, evaluate
-from deploy.policies.ship_baselines import HoldRudder as Hold
 from distributed.evaluation import selection_key
+from envs.ship.baselines import HoldRudder as Hold
 
 
 def test_success_is_the_envs_flag_at_any_step():

@@ -118,7 +118,7 @@ def test_a_scenario_longer_than_the_env_time_limit_is_flown_to_its_end():
 
 def test_obstacle_scenarios_pass_only_without_contact():
     from actors.scenario_eval import run_scenarios
-    from deploy.policies.ship_baselines import HoldRudder
+    from envs.ship.baselines import HoldRudder
     from envs.ship.scenarios import Point, Scenario, Start
 
     start = Start(x=0.0, y=0.0, psi=0.0, u=7.0)  # heading north at 7 m/s: 2.1 km in 300 s

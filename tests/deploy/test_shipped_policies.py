@@ -15,8 +15,9 @@ from actors.scenario_eval import run_scenarios
 from deploy.evaluate_checkpoint import load_policy
 from envs.ship.scenarios import layout_scenarios, load_scenarios, random_scenarios, suite
 
-POLICIES = Path(__file__).resolve().parents[2] / "deploy" / "policies"
-SCENARIOS = POLICIES / "scenarios"
+ROOT = Path(__file__).resolve().parents[2]
+POLICIES = ROOT / "deploy" / "policies"
+SCENARIOS = ROOT / "envs" / "ship" / "suites"
 
 
 def _path_planning_suite() -> list:

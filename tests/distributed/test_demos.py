@@ -10,12 +10,12 @@ from pathlib import Path
 import pytest
 
 from deploy.config_loader import load_config
-from deploy.policies import record_demos
-from deploy.policies.mav_baselines import AttitudePD
-from deploy.policies.record_demos import record
+from deploy.studies import record_demos
+from deploy.studies.record_demos import record
 from distributed.demos import read_demos
 from distributed.env_spec import EnvSpec
 from distributed.run import Trainer
+from envs.mav.baselines import AttitudePD
 from hardware_actor.demo import load_demos
 
 SMALL = [

@@ -78,9 +78,9 @@ def test_scenario_evaluation_and_the_rerun_scene_see_the_ship_under_the_stack():
     from actors.rerun_log.scenes import painter_for
     from actors.rerun_log.ship_scene import ShipPainter
     from actors.scenario_eval import run_scenarios
-    from deploy.policies.ship_baselines import HoldRudder
     from distributed.config import TaskConfig
     from distributed.evaluation import load_eval_scenarios
+    from envs.ship.baselines import HoldRudder
     from envs.ship.scenarios import layout_scenarios
 
     kwargs = {"max_episode_steps": 120, "ship": {"control_period_s": 5.0}, "frame_stack": 2}
@@ -91,7 +91,7 @@ def test_scenario_evaluation_and_the_rerun_scene_see_the_ship_under_the_stack():
     stacked, _ = run_scenarios(SHIP, kwargs, HoldRudder(0.3), suite)
     assert stacked == plain  # the same ship, the same layouts: only the observation differs
     assert isinstance(painter_for(make_vector_env(SHIP, 2, **kwargs)), ShipPainter)
-    suite_file = Path(__file__).resolve().parents[2] / "deploy/policies/scenarios/ship_layouts_val100.json"
+    suite_file = Path(__file__).resolve().parents[2] / "envs/ship/suites/ship_layouts_val100.json"
     task = TaskConfig.model_validate(
         {"env": {"id": SHIP, "kwargs": kwargs}, "eval_scenarios": str(suite_file)}
     )

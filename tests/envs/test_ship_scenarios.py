@@ -179,8 +179,6 @@ def test_a_file_that_cannot_be_read_is_named(tmp_path) -> None:
 
 
 def test_the_shipped_suites_fit_the_limits() -> None:
-    shipped = sorted(
-        (Path(__file__).resolve().parents[2] / "deploy" / "policies" / "scenarios").glob("*.json")
-    )
+    shipped = sorted((Path(__file__).resolve().parents[2] / "envs" / "ship" / "suites").glob("*.json"))
     assert len(shipped) >= 8
     assert all(len(load_scenarios(path)) >= 100 for path in shipped)

@@ -12,7 +12,7 @@ import pytest
 from pydantic import ValidationError
 
 from deploy.cli import main
-from deploy.rig_fly import flight_plan
+from deploy.rig.fly import flight_plan
 from distributed.checkpoints import save_run_checkpoint
 from distributed.config import ExperimentConfig
 from hardware_actor.rig_env import RigEnv

@@ -5,7 +5,7 @@
 # issue's metric, and best/ is picked by it. The control rate is the experiment: 50 Hz here, others with
 #   --set env.kwargs.config.control_hz=20 --set env.kwargs.max_episode_steps=200
 # Nominal MAV (no domain randomisation): a hand-tuned attitude PD holds 0 % of releases at any rate under
-# the default randomisation (deploy/policies/mav_baselines.py --free-flight). Gaussian exploration noise is
+# the default randomisation (deploy/studies/mav_baselines.py --free-flight). Gaussian exploration noise is
 # small because an action integrates into the PPM: noise becomes a random walk of the throttle.
 # The goal's climb term is off and gamma is 0.995 (a 4 s horizon at 50 Hz): with climb reward and gamma
 # 0.99 the first 50 Hz run learnt to climb out of the cone in 1.2 s (runs/mav_ff50, RESULTS.md).

@@ -1,5 +1,5 @@
 # MAV goal 1, string climb at the rig's 5 Hz (the shipped MAV-StringClimb-v0-5hz policy):
-# mav_string_climb_5hz.yaml with the attitude-PD demonstrations (python -m deploy.policies.record_demos
+# mav_string_climb_5hz.yaml with the attitude-PD demonstrations (python -m deploy.studies.record_demos
 # --config mav_string_climb_5hz --controller attitude-pd --pd-height 1.3 --episodes 128 --seed 0
 # --out runs/demos/climb5_pd) mixed in at a quarter of each batch.
 # MAV goal 1, string climb at the rig's 5 Hz (issue 7), under the default domain randomisation: the

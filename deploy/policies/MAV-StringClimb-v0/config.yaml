@@ -1,5 +1,5 @@
 # MAV goal 1, string climb at 20 Hz (the shipped MAV-StringClimb-v0 policy): mav_string_climb_20hz.yaml with
-# the attitude-PD demonstrations (python -m deploy.policies.record_demos --config mav_string_climb_20hz
+# the attitude-PD demonstrations (python -m deploy.studies.record_demos --config mav_string_climb_20hz
 # --controller attitude-pd --pd-height 2.0 --episodes 64 --seed 0 --out runs/demos/climb20_pd2) mixed in at
 # a quarter of each batch.
 # MAV goal 1, string climb at 20 Hz (issue 7), under the default domain randomisation. At the rig's 5 Hz
@@ -7,7 +7,7 @@
 # loop can, and its policy holds a height. (At 5 Hz TD3 learns to swing on the string instead:
 # mav_string_climb_5hz.yaml.) Episodes are 30 s (600 steps) as at 5 Hz.
 # The reward is per step, so returns are 4x those at 5 Hz for the same climb: compare them only with the
-# baselines at the same rate (python -m deploy.policies.mav_baselines --hz 20 --episodes 50).
+# baselines at the same rate (python -m deploy.studies.mav_baselines --hz 20 --episodes 50).
 # gamma 0.995: a 10 s horizon at 20 Hz.
 env:
   id: tether/MAV-StringClimb-v0

@@ -40,7 +40,7 @@ env:
       sigma_m: 60.0
       layouts: [random, random, piers, channel]   # drawn uniformly: random layouts half the time
       contact_penalty: 50.0
-eval_scenarios: deploy/policies/scenarios/ship_layouts_val300.json   # picks best/ (validation, seed 123)
+eval_scenarios: envs/ship/suites/ship_layouts_val300.json   # picks best/ (validation, seed 123)
 agent:
   algo: td3
   actor_hidden: [256, 256]

@@ -139,7 +139,7 @@ def _record(args: argparse.Namespace) -> int:
 
 
 def _fly(args: argparse.Namespace) -> int:
-    from deploy.rig_fly import fly_checkpoint
+    from deploy.rig.fly import fly_checkpoint
     from hardware_actor.estop import EStop, default_stop_file
     from hardware_actor.session import RigPorts
     from learner.checkpoint import CheckpointError
@@ -166,7 +166,7 @@ def _fly(args: argparse.Namespace) -> int:
 def _faults(args: argparse.Namespace) -> int:
     import json
 
-    from deploy.rig_faults import ROWS, run_rows, table
+    from deploy.rig.faults import ROWS, run_rows, table
 
     unknown = sorted(set(args.rows or []) - set(ROWS))
     if unknown:

@@ -1,11 +1,9 @@
-"""The MAV reference policies: the attitude PD holds free flight at 50 Hz and not at 5 Hz (nominal MAV)."""
+"""The MAV baseline study: the attitude PD holds free flight at 50 Hz and not at 5 Hz (nominal MAV)."""
 
 from __future__ import annotations
 
-import numpy as np
-
-from deploy.policies.mav_baselines import ThrottleHold, free_flight_hold
-from envs.mav.config import PER_STEP_CAST, MavConfig
+from deploy.studies.mav_baselines import free_flight_hold
+from envs.mav.config import PER_STEP_CAST
 
 
 def test_pd_holds_free_flight_at_50_hz_but_not_at_5_hz_in_the_older_cast():
@@ -23,14 +21,3 @@ def test_the_rigs_envelope_takes_the_pds_authority_at_10_hz():
     older = free_flight_hold([10.0], episodes=8, seed=0, action=PER_STEP_CAST)
     assert rig["10hz_nominal"] == 0.0 and older["10hz_nominal"] >= 0.5, (rig, older)
     assert rig["50hz_nominal"] >= 0.5, rig  # 5 of 8 when measured (inside the envelope, with the PPM frame)
-
-
-def test_throttle_hold_moves_the_motors_toward_its_target_and_the_servos_to_trim():
-    cfg = MavConfig()
-    obs = np.zeros((1, 23), np.float32)  # normalised PPM 0 = 1500 us on every channel
-    action = ThrottleHold(1750.0, cfg).act(obs)
-    assert action[0, 0] == action[0, 1] == 1.0  # 250 us to go: the full 200 us step
-    np.testing.assert_allclose(action[0, 2:], (np.array(cfg.action.trim_us[2:]) - 1500.0) / cfg.ppm_step_us)
-    fast = MavConfig(control_hz=50.0)  # 20 us a step in the rig's envelope: 50 us to go saturates
-    assert ThrottleHold(1550.0, fast).act(obs)[0, 0] == 1.0
-    assert ThrottleHold(1510.0, fast).act(obs)[0, 0] == 0.5

@@ -162,7 +162,7 @@ def laptop_stall(stall_s: float) -> Callable[[Path, Path], Row]:
     def row(lib: Path, tmp: Path) -> Row:
         port = free_port()
         with RigEmulator(EmulatorConfig(("127.0.0.1", port)), lib) as emu:
-            cmd = [sys.executable, "-m", "deploy.rig_faults", "laptop", emu.arduino.slave_path, str(port)]
+            cmd = [sys.executable, "-m", "deploy.rig.faults", "laptop", emu.arduino.slave_path, str(port)]
             laptop = subprocess.Popen(
                 cmd, cwd=REPO_ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                 text=True,

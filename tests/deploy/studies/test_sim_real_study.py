@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from deploy.policies.sim_real_study import load_arm, load_flights, parse_reference, plot
+from deploy.studies.sim_real_study import load_arm, load_flights, parse_reference, plot
 
 
 def _log(run: Path, returns: list[float], steps: int = 150) -> Path:

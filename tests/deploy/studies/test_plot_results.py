@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from deploy.plot_results import eval_curve
+from deploy.studies.plot_results import eval_curve
 
 
 def _row(t: float, steps: int, ret: float | None, success: float | None) -> str:

@@ -1,6 +1,6 @@
 """Throughput of the batched MAV env: env-steps/s on one core (one step = 0.2 s, all substeps).
 
-Run ``.venv/bin/python -m envs.mav.bench`` (optionally ``--sizes 1 256 4096 --seconds 3``).
+Run ``.venv/bin/python -m deploy.bench.mav_env`` (optionally ``--sizes 1 256 4096 --seconds 3``).
 """
 
 from __future__ import annotations

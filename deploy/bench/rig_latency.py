@@ -1,6 +1,6 @@
 """Latency benchmark against the emulator: mocap frame in -> PPM frame out, and the 5 Hz loop jitter.
 
-``python -m hardware_actor.bench [--steps N]`` runs ``tether rig emulate`` in a child process (real pty,
+``python -m deploy.bench.rig_latency [--steps N]`` runs ``tether rig emulate`` in a child process (real pty,
 real firmware core, real UDP), flies a local policy through :class:`RigEnv` on it and prints p50/p99 of:
 
 - in -> out: a mocap datagram's arrival at the laptop to the PPM command frame computed from it being

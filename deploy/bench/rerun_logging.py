@@ -1,6 +1,6 @@
 """Cost of rollout logging: the same ActingLoop run with logging off, at the defaults, and on every episode.
 
-``python -m actors.rerun_log.bench [--quick] [--env ENV ...]`` prints one table. Each run covers two
+``python -m deploy.bench.rerun_logging [--quick] [--env ENV ...]`` prints one table. Each run covers two
 full ``every_k_episodes`` cycles of env 0 (one with ``--quick``), so the default subsampling averages
 out as it does in a long run.
 """

@@ -1,4 +1,4 @@
-"""Throughput of the ship model and tasks: ``python -m envs.ship.bench``.
+"""Throughput of the ship model and tasks: ``python -m deploy.bench.ship_env``.
 
 Prints RK4 substeps/s for N = 1, 64, 4096 ships and for a plain one-ship Python loop (one ``container``
 call chain per ship per substep), then env-steps/s of every task's vector env for N = 1, 256, 4096.

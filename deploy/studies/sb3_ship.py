@@ -4,8 +4,8 @@ The env comes from ``gym.make`` unchanged, with the env kwargs and the TD3 hyper
 config (``deploy/configs/ship_path_planning.yaml``), and the trained model is scored with the same
 scenario runner as ``tether eval --scenarios``. Run::
 
-    python -m deploy.policies.sb3_ship --steps 40000 --out runs/sb3_ship
-    python -m deploy.policies.sb3_ship --score runs/sb3_ship/model_10000_steps.zip
+    python -m deploy.studies.sb3_ship --steps 40000 --out runs/sb3_ship
+    python -m deploy.studies.sb3_ship --score runs/sb3_ship/model_10000_steps.zip
 
 Training saves ``OUT/model_<n>_steps.zip`` every ``--save-every`` steps, so a run cut short can be scored.
 """
@@ -26,7 +26,7 @@ from deploy.config_loader import load_config
 from envs.ship.scenarios import load_scenarios, suite
 
 DEFAULT_CONFIG = "deploy/configs/ship_path_planning.yaml"
-RANDOM_SUITE = "deploy/policies/scenarios/ship_random200.json"
+RANDOM_SUITE = "envs/ship/suites/ship_random200.json"
 
 
 class SB3Policy:

@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-from deploy.bench_core import run_core_bench
+from deploy.bench.core import run_core_bench
 
 pytestmark = pytest.mark.ray
 

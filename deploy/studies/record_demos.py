@@ -1,7 +1,7 @@
 """Record a reference controller in a task's sim env as ``source="demo"`` transitions, into a spool folder
 that a run's ``demos:`` stores in its replay (the sim counterpart of ``tether rig record``).
 
-    python -m deploy.policies.record_demos --config mav_string_climb_20hz --controller attitude-pd \\
+    python -m deploy.studies.record_demos --config mav_string_climb_20hz --controller attitude-pd \\
         --pd-height 2.0 --episodes 64 --out runs/demos/climb20
 
 The transitions are chunked with the config's ``agent.gamma`` and ``agent.n_step``, as a sim actor's are.
@@ -19,9 +19,9 @@ from actors.chunker import TransitionChunker
 from actors.loop import ActingLoop
 from actors.noise import ActionNoise, NoiseConfig
 from deploy.config_loader import load_config
-from deploy.policies.mav_baselines import AttitudePD, ThrottleHold
 from distributed.config import TaskConfig
 from envs.factory import make_vector_env
+from envs.mav.baselines import AttitudePD, ThrottleHold
 from envs.mav.config import MavConfig
 from hardware_actor.demo import DEMO
 from hardware_actor.spool import TransitionSpool

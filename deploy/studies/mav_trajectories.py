@@ -1,7 +1,7 @@
 """Example MAV trajectories of a checkpoint as a PNG: height and distance from the anchor's vertical over
 time, one line per episode, with the waypoint and its hover radius when the goal has one.
 
-    python -m deploy.policies.mav_trajectories deploy/policies/MAV-Waypoint-v0 /tmp/wp.png --episodes 8
+    python -m deploy.studies.mav_trajectories deploy/policies/MAV-Waypoint-v0 runs/wp.png --episodes 8
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""Reference policies for the ship results: a held rudder and steering straight at the target.
+"""The ship reference controllers (``envs/ship/baselines.py``) scored for the results.
 
 Scored with the same scenario runner as ``tether eval --scenarios`` (``actors.scenario_eval.run_scenarios``)
-under a shipped policy's env kwargs. Run ``python -m deploy.policies.ship_baselines CONFIG SCENARIOS``,
-e.g. ``deploy/configs/ship_docking.yaml deploy/policies/scenarios/ship_piers200.json``.
-``python -m deploy.policies.ship_baselines CHECKPOINT SCENARIOS --misses`` instead asks, for each
+under a shipped policy's env kwargs. Run ``python -m deploy.studies.ship_baselines CONFIG SCENARIOS``,
+e.g. ``deploy/configs/ship_docking.yaml envs/ship/suites/ship_piers200.json``.
+``python -m deploy.studies.ship_baselines CHECKPOINT SCENARIOS --misses`` instead asks, for each
 scenario the checkpoint misses, which opening manoeuvres (a held rudder for a while, then the policy)
 pass it: a miss that no manoeuvre passes may be one that no policy can pass.
 """
@@ -15,57 +15,17 @@ import json
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
 from actors.policy import LocalPolicy
 from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
 from deploy.evaluate_checkpoint import load_policy
 from envs.factory import make_vector_env
+from envs.ship.baselines import HoldRudder, RudderThenPolicy, SteerToTarget
 from envs.ship.scenarios import Scenario, load_scenarios
 
 OPENING_RUDDERS = (-1.0, -0.5, 0.5, 1.0)
 OPENING_SECONDS = (30.0, 60.0, 120.0, 240.0, 600.0)
-
-
-class HoldRudder:
-    """The same rudder command (in [-1, 1]) at every step."""
-
-    def __init__(self, rudder: float) -> None:
-        self.rudder = rudder
-
-    def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
-        """One action per observation row."""
-        return np.full((len(obs), 1), self.rudder, np.float32)
-
-
-class SteerToTarget:
-    """Rudder proportional to the heading error to the target (``psi_err``, obs column 3), saturated."""
-
-    def __init__(self, gain: float = 4.0) -> None:
-        self.gain = gain
-
-    def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
-        """One action per observation row (the goal tasks' observation layout)."""
-        return np.clip(self.gain * np.asarray(obs)[:, 3:4], -1.0, 1.0).astype(np.float32)
-
-
-class RudderThenPolicy:
-    """Row ``i`` holds ``rudders[i]`` for its first ``steps[i]`` steps, then follows ``policy``."""
-
-    def __init__(
-        self, rudders: NDArray[np.floating], steps: NDArray[np.integer], policy: LocalPolicy
-    ) -> None:
-        self.rudders = np.asarray(rudders, np.float32)[:, None]
-        self.steps = np.asarray(steps)
-        self.policy = policy
-        self.step = 0
-
-    def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
-        """One action per observation row (row order as given to the constructor)."""
-        action = self.policy.act(obs)
-        self.step += 1
-        return np.where((self.step <= self.steps)[:, None], self.rudders, action).astype(np.float32)
 
 
 def passing_openings(

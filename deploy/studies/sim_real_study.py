@@ -1,7 +1,7 @@
 """The sim + real study's figures: each arm's return on the (emulated) rig against the real transitions
 it has flown, from the rig actor's ``SPOOL_DIR/episodes.jsonl``.
 
-    python -m deploy.policies.sim_real_study OUT.png real-only=runs/sr_real mix-50=runs/sr_mix50 ...
+    python -m deploy.studies.sim_real_study OUT.png real-only=runs/sr_real mix-50=runs/sr_mix50 ...
 
 Prints, per arm, the real transitions flown, the mean return of the last ``--window`` episodes, and the
 real transitions after which its running mean first reached the first arm's final return (the first arm
@@ -9,7 +9,7 @@ is the reference: real-only), and after which it stayed at or above it to the en
 be one lucky stretch of episodes), and the learner updates per real transition (from the run's
 ``metrics.jsonl``: arms are comparable only at similar ratios). A run directory's rig spool is
 ``RUN_DIR/spool``; an arm may also be an episode log itself (``NAME=FILE.jsonl``, e.g. the kept logs in
-``deploy/policies/sim_real_logs/``). ``--flights FILE`` adds a panel of noise-free test flights of
+``deploy/studies/logs/``). ``--flights FILE`` adds a panel of noise-free test flights of
 checkpoints (``tether rig fly``): a JSON object ``{arm: [[real transitions, mean, standard error], ...]}``.
 """
 

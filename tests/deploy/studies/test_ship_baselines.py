@@ -1,10 +1,9 @@
-"""The ship reference policies and the opening-manoeuvre check of a policy's misses."""
+"""The opening-manoeuvre check of a policy's misses."""
 
 from __future__ import annotations
 
-import numpy as np
-
-from deploy.policies.ship_baselines import HoldRudder, RudderThenPolicy, passing_openings
+from deploy.studies.ship_baselines import passing_openings
+from envs.ship.baselines import HoldRudder
 from envs.ship.scenarios import Point, Scenario, Start
 
 OA = "tether/Ship-ObstacleAvoidance-v0"
@@ -15,14 +14,6 @@ def _scenario(name: str, obstacles: list[tuple[float, float, float, float]]) -> 
     return Scenario(
         name=name, start=Start(x=0.0, y=0.0, psi=0.0), target=Point(x=3000.0, y=0.0), obstacles=obstacles
     )
-
-
-def test_the_opening_rudder_is_held_for_each_rows_own_steps_then_the_policy_acts():
-    mixed = RudderThenPolicy(np.array([1.0, -0.5]), np.array([1, 2]), HoldRudder(0.25))
-    obs = np.zeros((2, 3))
-    assert mixed.act(obs)[:, 0].tolist() == [1.0, -0.5]
-    assert mixed.act(obs)[:, 0].tolist() == [0.25, -0.5]
-    assert mixed.act(obs)[:, 0].tolist() == [0.25, 0.25]
 
 
 def test_a_wall_dead_ahead_is_missed_straight_and_passed_after_a_held_turn():

@@ -1,6 +1,7 @@
-"""Learning curves for ``deploy/policies/RESULTS.md``: an eval metric vs env steps from ``metrics.jsonl``.
+"""Learning curves for ``deploy/studies/RESULTS.md``: an eval metric vs env steps from ``metrics.jsonl``.
 
-``python -m deploy.plot_results OUT.png RUN_DIR [RUN_DIR ...] [--title T] [--metric return|success|survival]``
+``python -m deploy.studies.plot_results OUT.png RUN_DIR [RUN_DIR ...] [--title T]
+[--metric return|success|survival]``
 """
 
 from __future__ import annotations

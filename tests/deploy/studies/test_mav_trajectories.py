@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from deploy.policies.mav_baselines import ThrottleHold
-from deploy.policies.mav_trajectories import plot, record
+from deploy.studies.mav_trajectories import plot, record
+from envs.mav.baselines import ThrottleHold
 
 
 def test_records_until_each_episode_ends_and_plots(tmp_path) -> None:
