@@ -5,16 +5,16 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from gymnasium.vector import VectorEnv
 from numpy.typing import NDArray
 
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
+from envs.factory import BoxVectorEnv
 from learner.batch import TransitionBatch
 
 
-def to_env_action(a: NDArray[np.floating], low: NDArray[np.floating], high: NDArray[np.floating]) -> NDArray:
+def to_env_action(a: NDArray[np.floating], low: NDArray[np.number], high: NDArray[np.number]) -> NDArray:
     """Map a normalised action in ``[-1, 1]`` onto the env's ``[low, high]`` box."""
     return low + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * (high - low)
 
@@ -44,7 +44,7 @@ class ActingLoop:
 
     def __init__(
         self,
-        env: VectorEnv,
+        env: BoxVectorEnv,
         policy: LocalPolicy,
         noise: ActionNoise,
         chunker: TransitionChunker,
@@ -75,18 +75,20 @@ class ActingLoop:
         """One step of every env; returns the chunks that became full."""
         if self.obs is None:
             self.reset()
+        obs = self.obs
+        assert obs is not None  # reset() set it
         n = self.env.num_envs
         if self.env_steps < self.warmup_steps:
             action = self.rng.uniform(-1.0, 1.0, (n, len(self.low)))
         else:
-            action = np.clip(self.policy.act(self.obs) + self.noise.sample(), -1.0, 1.0)
+            action = np.clip(self.policy.act(obs) + self.noise.sample(), -1.0, 1.0)
         env_action = to_env_action(action, self.low, self.high)
         next_obs, reward, terminated, truncated, info = self.env.step(env_action)
         if self.logger is not None:
-            self.logger(self.obs, env_action, reward, terminated, truncated, info, self.policy.version)
+            self.logger(obs, env_action, reward, terminated, truncated, info, self.policy.version)
         done = terminated | truncated
         batches = self.chunker.add(
-            self.obs,
+            obs,
             action,
             info["reward_vector"] if self.reward_vector else reward,
             real_next_obs(next_obs, info),

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
 from actors.evaluate import EvalResult
 from actors.loop import to_env_action
 from actors.policy import LocalPolicy
-from envs.factory import make_vector_env
+from envs.batched import BatchedVectorEnv
+from envs.factory import BoxVectorEnv, make_vector_env
 from envs.ship.scenarios import Scenario
 
 
@@ -33,6 +35,13 @@ class ScenarioResult:
         return asdict(self)
 
 
+def _ship_task(env: BoxVectorEnv) -> Any:
+    """The ship task behind ``env``, read duck-typed (a :class:`~envs.frame_stack.FrameStack` forwards its
+    attributes)."""
+    assert isinstance(env, BatchedVectorEnv), "scenario suites fly the project's batched ship envs"
+    return env.task
+
+
 def run_scenarios(
     env_id: str, env_kwargs: dict, policy: LocalPolicy, scenarios: list[Scenario]
 ) -> tuple[list[ScenarioResult], list[np.ndarray]]:
@@ -41,13 +50,13 @@ def run_scenarios(
     Returns the results and each scenario's path (``(T, 2)`` north/east positions in m).
     """
     probe = make_vector_env(env_id, 1, **env_kwargs)
-    period = probe.task.config.ship.control_period_s
+    period = _ship_task(probe).config.ship.control_period_s
     probe.close()
     limits = np.array([round(s.max_time_s / period) for s in scenarios])
     # each copy must live its scenario's whole max_time_s: no time-limit reset in the middle of one
     kwargs = {**env_kwargs, "max_episode_steps": int(limits.max()) + 1}
     env = make_vector_env(env_id, len(scenarios), **kwargs)
-    task = env.task
+    task = _ship_task(env)
     goal = task.config.goal
     radius = np.inf if goal is None else goal.success_radius_m
     low, high = env.single_action_space.low, env.single_action_space.high

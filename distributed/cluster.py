@@ -104,7 +104,7 @@ def _require_token_auth(cfg: ClusterConfig) -> None:
         log.warning("joining %s with token authentication off (cluster.allow_no_auth)", cfg.address)
         return
     if mode is None:
-        from ray._raylet import Config
+        from ray._raylet import Config  # type: ignore[attr-defined]  # compiled; its .pyi omits Config
 
         os.environ[AUTH_MODE_ENV] = "token"
         Config.initialize("")  # as Ray's own token set-up does: this process now sees token mode too

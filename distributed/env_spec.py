@@ -5,10 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from gymnasium.vector import VectorEnv
 
 from distributed.config import TaskConfig
-from envs.factory import make_vector_env
+from envs.factory import BoxVectorEnv, make_vector_env
 
 
 @dataclass(frozen=True)
@@ -31,7 +30,7 @@ class EnvSpec:
         return (self.obs_dim, self.act_dim, self.reward_dim)
 
 
-def spec_of(env: VectorEnv, task: TaskConfig) -> EnvSpec:
+def spec_of(env: BoxVectorEnv, task: TaskConfig) -> EnvSpec:
     """Read the spec off a built env; ``multi_objective`` needs an env that exposes objective weights."""
     weights = None
     if task.agent.multi_objective:

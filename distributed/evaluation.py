@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import ray
 import torch
@@ -75,4 +76,5 @@ def selection_key(result: EvalResult, best_by: str) -> tuple[float, ...]:
     return (-math.inf if rate is None else rate, result.mean_return)
 
 
-evaluate_remote = ray.remote(num_cpus=0, max_retries=0)(evaluate_weights)
+# Any: Ray's RemoteFunction overloads fit neither a default argument nor an ObjectRef passed for weights
+evaluate_remote: Any = ray.remote(num_cpus=0, max_retries=0)(evaluate_weights)

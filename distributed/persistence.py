@@ -19,7 +19,7 @@ import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 from learner import records
 from learner.batch import TransitionBatch
@@ -66,7 +66,7 @@ class SegmentLog:
         self.segments: list[_Segment] = []
         self.corrupt_records = 0
         self.stray_files: list[str] = []
-        self._file = None
+        self._file: BinaryIO | None = None
         self._rows_in_current = 0
         self._last_sync = time.monotonic()
         self.pruned = self._read_pruned()

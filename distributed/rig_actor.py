@@ -18,7 +18,7 @@ import time
 from collections import Counter
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import ray
@@ -234,9 +234,10 @@ class RigHandle:
     ) -> None:
         assert cfg.rig is not None
         self.name = cfg.rig.actor_id
-        self.actor = RemoteRigActor.options(
+        handle = RemoteRigActor.options(
             num_cpus=0, resources={"rig": 1}, max_restarts=0, max_task_retries=0, name=f"rig-{self.name}"
         ).remote(rig_task(cfg), cfg.rig, shard, store, cfg.run.seed, rerun_cfg)
+        self.actor = cast(Any, handle)  # Ray's types miss the methods of an undecorated actor class
         self._ref = self.actor.start.remote()
         self.last: dict[str, Any] = {"flying": False, "episodes": 0}
         self.dead: str | None = None

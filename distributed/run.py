@@ -171,7 +171,8 @@ class Trainer:
         specs = {n: t.spec.table() for n, t in self.tasks.items()}
         # the replay (and its files) and the weight store live on the driver's node, wherever Ray starts
         here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=True)
-        self.shards = [
+        # Ray actor handles are Any: Ray's types do not cover the methods of an undecorated actor class
+        self.shards: list[Any] = [
             RemoteShard.options(
                 num_cpus=0, max_restarts=-1, max_task_retries=0, name=None, scheduling_strategy=here
             ).remote(

@@ -67,7 +67,7 @@ class ReplayShard:
         self.cfg, self.shard = cfg, shard
         self.rng = np.random.default_rng(seed + 1000 * shard)
         # spec: (obs_dim, act_dim) or (obs_dim, act_dim, reward_dim) for a multi-objective task
-        self.tables = {task: Table(*spec[:2], cfg, shard, *spec[2:]) for task, spec in specs.items()}
+        self.tables = {task: Table(spec[0], spec[1], cfg, shard, *spec[2:]) for task, spec in specs.items()}
         self.restored_rows = 0
         self.unfit_records = 0  # intact records on disk that this run's tables could not hold
         self.keys, self.duplicates = SeenKeys(), 0
@@ -141,13 +141,10 @@ class ReplayShard:
     def draw_many(self, task: str, plan: dict[str, SourceDraw], count: int) -> list[SampleBatch]:
         """``count`` draws of ``plan`` from ``task``'s table (the learner's client keeps the rate limit
         over all shards); fewer only if this shard holds none of the plan's sources."""
-        out = []
-        for _ in range(count):
-            batch = self._table(task).draw(plan, self.rng)
-            if batch is None:
-                break
-            out.append(batch)
-        return out
+        table = self._table(task)
+        if not any(source in table.rings for source in plan):
+            return []
+        return [table.draw(plan, self.rng) for _ in range(count)]
 
     def stats(self) -> dict[str, Any]:
         """Sizes, insert/sample counts per source and the newest policy version seen per actor."""

@@ -34,8 +34,14 @@ class BatchTask(Protocol):
     """Physics + reward of ``num_envs`` copies, stepped together."""
 
     num_envs: int
-    single_observation_space: spaces.Box
-    single_action_space: spaces.Box
+
+    @property
+    def single_observation_space(self) -> spaces.Box:
+        """One copy's observation box."""
+
+    @property
+    def single_action_space(self) -> spaces.Box:
+        """One copy's action box."""
 
     def reset(self, rows: NDArray[np.bool_], rng: np.random.Generator) -> None:
         """Re-initialise the copies selected by ``rows`` (shape ``(N,)``)."""
@@ -55,7 +61,7 @@ def reset_task(
 ) -> None:
     """``task.reset(rows, rng)``, forwarding non-empty ``env.reset(options=...)`` as ``options=``."""
     if options:
-        task.reset(rows, rng, options=options)  # type: ignore[call-arg]
+        task.reset(rows, rng, options=options)  # type: ignore[call-arg]  # only tasks that take options get them
     else:
         task.reset(rows, rng)
 
@@ -138,7 +144,7 @@ class BatchedVectorEnv(VectorEnv):
         NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]
     ]:
         """Step every copy; finished copies are reset in the same call (see class docstring)."""
-        a = validate_action(actions, self.num_envs, self.single_action_space)
+        a = validate_action(actions, self.num_envs, self.task.single_action_space)
         reward, terminated, info = self.task.step(a)
         truncated = self._episodes.advance(terminated)
         obs = self.task.observe()
@@ -177,7 +183,7 @@ class SingleEnv(gym.Env):
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Advance one control period."""
-        a = validate_action(action, 1, self.action_space)
+        a = validate_action(action, 1, self.task.single_action_space)
         reward, terminated, info = self.task.step(a)
         truncated = self._episodes.advance(terminated)
         info_one = {k: (v[0].item() if np.ndim(v[0]) == 0 else v[0]) for k, v in info.items()}

@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 
-def make_vector_env(env_id: str, num_envs: int, **kwargs: Any) -> VectorEnv:
+class BoxVectorEnv(VectorEnv):
+    """What :func:`make_vector_env` returns: a ``VectorEnv`` whose spaces it checked are ``Box``."""
+
+    single_observation_space: gym.spaces.Box
+    single_action_space: gym.spaces.Box
+
+
+def make_vector_env(env_id: str, num_envs: int, **kwargs: Any) -> BoxVectorEnv:
     """Return ``num_envs`` copies of ``env_id`` as one ``VectorEnv`` with same-step autoreset.
 
     ``env_id`` may be ``"package.module:EnvId"`` (as in ``gym.make``) for an env registered by that module.
@@ -38,4 +45,4 @@ def make_vector_env(env_id: str, num_envs: int, **kwargs: Any) -> VectorEnv:
     for name, space in (("observation", venv.single_observation_space), ("action", venv.single_action_space)):
         if not isinstance(space, gym.spaces.Box):
             raise ValueError(f"{env_id}: {name} space must be a gymnasium Box, got {type(space).__name__}")
-    return venv
+    return cast(BoxVectorEnv, venv)

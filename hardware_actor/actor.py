@@ -23,7 +23,7 @@ from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
 from hardware_actor.rig_env import RigEnv, RigStopped
 from hardware_actor.spool import SpoolSender, TransitionSpool
-from learner.batch import PolicyWeights, TransitionBatch
+from learner.batch import PolicyWeights, Source, TransitionBatch
 
 log = logging.getLogger(__name__)
 GetIfNewer = Callable[[int], PolicyWeights | None]
@@ -86,7 +86,7 @@ def fly_episode(
 
 
 def fly_to_spool(
-    env: RigEnv, act: Act, spool: TransitionSpool, episodes: int, *, source: str, gamma: float = 0.99,
+    env: RigEnv, act: Act, spool: TransitionSpool, episodes: int, *, source: Source, gamma: float = 0.99,
     n_step: int = 1, chunk_size: int = 32, on_episode: Callable[[EpisodeReport], None] | None = None,
 ) -> list[EpisodeReport]:  # fmt: skip
     """Fly ``episodes`` episodes with ``act`` and append every transition to ``spool`` as ``source``

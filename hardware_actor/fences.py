@@ -33,7 +33,7 @@ def hanging_reach(cfg: MavConfig) -> float:
 def task_fences(cfg: MavConfig, goal: GoalConfig, slack_m: float = FENCE_SLACK_M) -> tuple[Fence, ...]:
     """The fences for ``goal`` in the room of ``cfg``: always the string's reach (a hemisphere about the
     anchor), plus goal 2's cylinder or goal 3's (and the waypoint's) cone, each widened by ``slack_m``."""
-    anchor = tuple(cfg.room.anchor_m)
+    anchor = cfg.room.anchor_m
     fences: list[Fence] = [Hemisphere(anchor, hanging_reach(cfg) + slack_m)]
     if isinstance(goal, CylinderClimbGoal):
         lo, hi = cfg.room.box_min_m[2] - slack_m, cfg.room.box_max_m[2] + slack_m

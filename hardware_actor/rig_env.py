@@ -71,6 +71,9 @@ class RigEnv(gym.Env):
     mocap agrees (:class:`RigClockMismatch` otherwise, with the motors idle).
     """
 
+    observation_space: spaces.Box
+    action_space: spaces.Box
+
     def __init__(
         self,
         env_id: str,

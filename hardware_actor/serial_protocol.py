@@ -86,8 +86,8 @@ def _parse(frame_type: int, seq: int, payload: bytes) -> Frame | None:
         if any(not PPM_MIN <= v <= PPM_MAX for v in ppm):
             return None
         return CommandFrame(seq, ppm)
-    *ppm, flags, rejected, refused = TELEMETRY_PAYLOAD.unpack(payload)
-    return Telemetry(seq, tuple(ppm), flags, rejected, refused)
+    *channels, flags, rejected, refused = TELEMETRY_PAYLOAD.unpack(payload)
+    return Telemetry(seq, tuple(channels), flags, rejected, refused)
 
 
 @dataclass

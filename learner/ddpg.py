@@ -9,6 +9,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
@@ -158,7 +159,7 @@ class DDPGLearner:
                         f"{net_name} parameter {name!r} is not finite at update {self.updates}"
                     )
 
-    def state_dict(self) -> dict[str, object]:
+    def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume: networks, targets, optimisers, counters (tensors and ints only)."""
         return {
             "actor": self.actor.state_dict(),
@@ -171,19 +172,19 @@ class DDPGLearner:
             "version": self.version,
         }
 
-    def load_state_dict(self, state: dict[str, object]) -> None:
+    def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what :meth:`state_dict` returned. The optimisers keep their moments but take this
         learner's configured learning rates and weight decay (Adam's state would bring the saved ones:
         ``--init-from`` with a new ``agent.actor_lr`` would silently train at the old rate)."""
-        self.actor.load_state_dict(state["actor"])  # type: ignore[arg-type]
-        self.critics.load_state_dict(state["critics"])  # type: ignore[arg-type]
-        self.actor_target.load_state_dict(state["actor_target"])  # type: ignore[arg-type]
-        self.critics_target.load_state_dict(state["critics_target"])  # type: ignore[arg-type]
-        self.actor_opt.load_state_dict(state["actor_opt"])  # type: ignore[arg-type]
-        self.critic_opt.load_state_dict(state["critic_opt"])  # type: ignore[arg-type]
+        self.actor.load_state_dict(state["actor"])
+        self.critics.load_state_dict(state["critics"])
+        self.actor_target.load_state_dict(state["actor_target"])
+        self.critics_target.load_state_dict(state["critics_target"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
         for group in self.actor_opt.param_groups:
             group["lr"] = self.cfg.actor_lr
         for group in self.critic_opt.param_groups:
             group["lr"], group["weight_decay"] = self.cfg.critic_lr, self.cfg.critic_weight_decay
-        self.updates = int(state["updates"])  # type: ignore[arg-type]
-        self.version = int(state["version"])  # type: ignore[arg-type]
+        self.updates = int(state["updates"])
+        self.version = int(state["version"])

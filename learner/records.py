@@ -72,7 +72,7 @@ def encode(batch: TransitionBatch, meta: Mapping[str, Any]) -> bytes:
     return HEADER.pack(MAGIC, len(payload), zlib.crc32(payload)) + payload
 
 
-def decode(payload: bytes, magic: bytes = MAGIC) -> tuple[TransitionBatch, dict[str, Any]]:
+def decode(payload: bytes | memoryview, magic: bytes = MAGIC) -> tuple[TransitionBatch, dict[str, Any]]:
     """``(batch, meta)`` of a record payload (``magic`` picks the array layout); ``ValueError`` names what
     is wrong with it."""
     try:

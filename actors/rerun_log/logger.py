@@ -14,13 +14,13 @@ from typing import Any
 
 import numpy as np
 import rerun as rr
-from gymnasium.vector import VectorEnv
 from numpy.typing import NDArray
 
 from actors.rerun_log.config import RerunConfig
 from actors.rerun_log.painter import ScenePainter, StepView
 from actors.rerun_log.scenes import painter_for
 from actors.rerun_log.sink import open_stream
+from envs.factory import BoxVectorEnv
 
 log = logging.getLogger(__name__)
 
@@ -72,7 +72,7 @@ class RolloutLogger:
 
     @classmethod
     def for_env(
-        cls, cfg: RerunConfig, actor_id: str, env: VectorEnv, *, log_all: bool = False
+        cls, cfg: RerunConfig, actor_id: str, env: BoxVectorEnv, *, log_all: bool = False
     ) -> RolloutLogger:
         """:meth:`open` with the painter of ``env``'s family (MAV, ship or generic)."""
         return cls.open(cfg, actor_id, painter_for(env, cfg.trail_points), env.num_envs, log_all=log_all)
@@ -110,7 +110,7 @@ class RolloutLogger:
             if self.logging(k) and (self._episode_step[k] % self.every_n == 0 or done[k])
         ]  # fmt: skip
         if rows:
-            self._log(rows, StepView(obs, action, reward, done, info), version)
+            self._log(self.rec, rows, StepView(obs, action, reward, done, info), version)
         self._advance(done, reward)
 
     def log_single(
@@ -130,8 +130,7 @@ class RolloutLogger:
             np.array([terminated]), np.array([truncated]), batch_info, version,
         )  # fmt: skip
 
-    def _log(self, rows: list[int], view: StepView, version: int) -> None:
-        rec = self.rec
+    def _log(self, rec: rr.RecordingStream, rows: list[int], view: StepView, version: int) -> None:
         try:
             rec.set_time("wall", timestamp=time.time())
             rec.set_time("env_step", sequence=self.steps)

@@ -109,7 +109,7 @@ class MavPainter(ScenePainter):
         rec.log(
             f"{path}/mav/body/shape",
             rr.Boxes3D(
-                centers=[[0, 0, 0], [a.x_ac_m, span / 2, a.l_z_m], [a.x_ac_m, -span / 2, a.l_z_m]],
+                centers=[[0.0, 0.0, 0.0], [a.x_ac_m, span / 2, a.l_z_m], [a.x_ac_m, -span / 2, a.l_z_m]],
                 half_sizes=[[0.008, 0.008, 0.04], [0.03, span / 2, 0.002], [0.03, span / 2, 0.002]],
                 colors=[[220, 220, 220], [255, 120, 0], [0, 180, 255]],
                 fill_mode="solid",
@@ -128,7 +128,7 @@ class MavPainter(ScenePainter):
         raw = info_row(view.info, "obs_raw", k)
         raw = np.asarray(view.obs[k], dtype=np.float64) if raw is None else raw
         p, q = raw[POS], raw[QUAT]
-        rec.log(f"{path}/mav/body", rr.Transform3D(translation=p, quaternion=q))
+        rec.log(f"{path}/mav/body", rr.Transform3D(translation=p, quaternion=rr.Quaternion(xyzw=q)))
         tension = info_row(view.info, "tension_mean_n", k)
         tension_n = 0.0 if tension is None else float(tension)
         attach = p + self.cfg.string.attach_height_m * body_up(q)

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from gymnasium.vector import VectorEnv
-
 from actors.rerun_log.generic_scene import GenericPainter
 from actors.rerun_log.painter import ScenePainter
+from envs.factory import BoxVectorEnv
 from envs.frame_stack import base_task
 
 
-def painter_for(env: VectorEnv, trail_points: int = 300) -> ScenePainter:
+def painter_for(env: BoxVectorEnv, trail_points: int = 300) -> ScenePainter:
     """The painter of ``env``'s family, read from its batched task; :class:`GenericPainter` otherwise."""
     from envs.mav.tasks import MavTask
     from envs.ship.tasks import ShipTask

@@ -49,7 +49,9 @@ class ShipPainter(ScenePainter):
         task, goal = self.task, self.task.config.goal
         self.trails.clear(k)
         segments = task.segments[k][task.valid[k]].reshape(-1, 2, 2)
-        rec.log(f"{path}/ship/docks", rr.LineStrips2D(to_view(segments), radii=LINE, colors=[60, 60, 60]))
+        rec.log(
+            f"{path}/ship/docks", rr.LineStrips2D(list(to_view(segments)), radii=LINE, colors=[60, 60, 60])
+        )
         if goal is None:
             return
         target = task.target[k]
@@ -72,8 +74,9 @@ class ShipPainter(ScenePainter):
         if not view.done[k]:
             self._scene(rec, path, k, view)
         terms = [info_row(view.info, f"reward_{name}", k) for name in self.task.objective_names]
-        if all(t is not None for t in terms):
-            rec.log(f"{path}/series/reward_terms", rr.Scalars([float(t) for t in terms]))
+        values = [float(t) for t in terms if t is not None]
+        if len(values) == len(terms):
+            rec.log(f"{path}/series/reward_terms", rr.Scalars(values))
         for key in ("distance_m", "clearance_m"):
             value = info_row(view.info, key, k)
             if value is not None and np.isfinite(value):
@@ -94,7 +97,7 @@ class ShipPainter(ScenePainter):
             rec.log(
                 f"{path}/ship/rays",
                 rr.LineStrips2D(
-                    to_view(np.stack([origin, ends], 1)),
+                    list(to_view(np.stack([origin, ends], 1))),
                     radii=THIN,
                     colors=[255, 160, 0],
                     labels=[f"{s.name} {d:.0f} m" for s, d in zip(self.sensors, reading, strict=True)],

@@ -224,12 +224,14 @@ class RandomisationConfig(FrozenConfig):
 
     @model_validator(mode="after")
     def _positive(self) -> RandomisationConfig:
+        must_be_positive: tuple[str, ...]
         must_be_positive = ("mass_scale", "inertia_scale", "l_y_m", "thrust_scale", "k_bat", "tau_motor_s")
         must_be_positive += ("servo_omega_rad_s", "servo_zeta", "delta_max_scale", "beta_scale")
         must_be_positive += ("string_stiffness_n_per_m",)
         for name in must_be_positive:
             if getattr(self, name)[0] <= 0.0:
                 raise ValueError(f"{name}: lower bound must be > 0, got {getattr(self, name)}")
+        must_be_non_negative: tuple[str, ...]
         must_be_non_negative = ("r_sag", "drag_area_scale", "rot_damping_scale", "string_damping_ratio")
         must_be_non_negative += ("disturbance_force_n",)
         must_be_non_negative += ("disturbance_moment_n_m", "action_latency_s", "mocap_latency_s")

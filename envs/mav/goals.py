@@ -20,6 +20,7 @@ from envs.mav.layout import OMEGA, POS, PPM, QUAT, VEL
 
 Array = NDArray[np.float64]
 Terms = dict[str, Array]
+Mask = NDArray[np.bool_]
 
 
 class GoalConfig(FrozenConfig):
@@ -85,9 +86,7 @@ class WaypointGoal(FreeFlightGoal):
     climb_weight: float = 0.0
 
 
-def unsafe(
-    obs: Array, cfg: MavConfig, max_rate: float = np.inf, max_tilt_deg: float | None = None
-) -> NDArray[np.bool_]:
+def unsafe(obs: Array, cfg: MavConfig, max_rate: float = np.inf, max_tilt_deg: float | None = None) -> Mask:
     """Floor contact, near the ceiling, at a wall, tumbling faster than ``max_rate`` (rad/s), tilted more
     than ``max_tilt_deg`` (body z from world z, as the rig's safety layer measures it), or a non-finite
     observation."""
@@ -132,13 +131,13 @@ def gate_height(cfg: MavConfig, goal: CylinderClimbGoal) -> float:
     return cfg.room.anchor_m[2] - drop - cfg.string.attach_height_m
 
 
-def _common(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: GoalConfig) -> tuple[Terms, Array]:
+def _common(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: GoalConfig) -> tuple[Terms, Mask]:
     wear = np.abs(obs[:, PPM] - prev_ppm).mean(axis=1) / cfg.ppm_step_us
     crash = unsafe(obs, cfg, goal.max_rate_rad_s, goal.max_tilt_deg)
     return {"r_wear": -goal.wear_weight * wear, "r_crash": -goal.crash_penalty * crash}, crash
 
 
-def string_climb(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: StringClimbGoal) -> tuple[Terms, Array]:
+def string_climb(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: StringClimbGoal) -> tuple[Terms, Mask]:
     """Goal 1: reward the height above hanging (and, if weighted, upward velocity)."""
     terms, done = _common(obs, prev_ppm, cfg, goal)
     z = obs[:, POS.start + 2]
@@ -149,7 +148,7 @@ def string_climb(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: StringClimbG
 
 def cylinder_climb(
     obs: Array, prev_ppm: Array, cfg: MavConfig, goal: CylinderClimbGoal
-) -> tuple[Terms, Array]:
+) -> tuple[Terms, Mask]:
     """Goal 2: height above the gate (and, if weighted, climbing) rewarded only inside the cylinder;
     outside it above the gate is penalised in proportion to the distance."""
     terms, done = _common(obs, prev_ppm, cfg, goal)
@@ -163,7 +162,7 @@ def cylinder_climb(
     return terms, done
 
 
-def _flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoal) -> tuple[Terms, Array]:
+def _flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoal) -> tuple[Terms, Mask]:
     """Free-flight terms and termination: leaning on the string (geometry) or leaving the cone."""
     terms, done = _common(obs, prev_ppm, cfg, goal)
     taut = distance_to_anchor(obs, cfg) >= cfg.string.length_m - goal.taut_epsilon_m
@@ -175,7 +174,7 @@ def _flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoal) -
     return terms, done | taut | cone
 
 
-def free_flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoal) -> tuple[Terms, Array]:
+def free_flight(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: FreeFlightGoal) -> tuple[Terms, Mask]:
     """Goal 3: climb untethered, upright; terminated the moment the string would carry the MAV."""
     terms, done = _flight(obs, prev_ppm, cfg, goal)
     terms["r_climb"] = goal.climb_weight * obs[:, VEL.start + 2]
@@ -187,12 +186,12 @@ def waypoint_distance(obs: Array, goal: WaypointGoal) -> Array:
     return np.linalg.norm(obs[:, POS] - np.asarray(goal.waypoint_m), axis=1)
 
 
-def at_waypoint(obs: Array, goal: WaypointGoal) -> NDArray[np.bool_]:
+def at_waypoint(obs: Array, goal: WaypointGoal) -> Mask:
     """Within ``hover_radius_m`` of the waypoint (the hold that success counts)."""
     return waypoint_distance(obs, goal) <= goal.hover_radius_m
 
 
-def waypoint(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: WaypointGoal) -> tuple[Terms, Array]:
+def waypoint(obs: Array, prev_ppm: Array, cfg: MavConfig, goal: WaypointGoal) -> tuple[Terms, Mask]:
     """Waypoint: reward being near the waypoint (positive everywhere, so ending the flight early never
     pays) and, more sharply, being still within about ``hover_radius_m`` of it."""
     terms, done = _flight(obs, prev_ppm, cfg, goal)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,7 +53,8 @@ class MavParams:
     @classmethod
     def nominal(cls, cfg: MavConfig, num_envs: int) -> MavParams:
         """Every env at the config's nominal values (what randomisation-off gives)."""
-        p = cls(**{f.name: np.zeros(_shape(f.name, num_envs)) for f in fields(cls)})
+        zeros: dict[str, Any] = {f.name: np.zeros(_shape(f.name, num_envs)) for f in fields(cls)}
+        p = cls(**zeros)
         p.action_latency = p.action_latency.astype(np.int64)
         p.mocap_latency = p.mocap_latency.astype(np.int64)
         _fill(p, cfg, np.ones(num_envs, bool), None)

@@ -8,6 +8,8 @@ the rig's safety layer's); the four channels reach the two motors and two servos
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -63,5 +65,6 @@ class PpmCast:
 
     def channels_for_motor_fraction(self, u: float) -> Array:
         """The PPM ``(4,)`` that puts both motors at fraction ``u`` with the servos neutral (trim helper)."""
-        target = np.array([self.lo + u * (self.hi - self.lo)] * 2 + [self.centre] * 2)
-        return self.centre + np.linalg.solve(self.mixing, target - self.centre)
+        target = np.array([self.lo + u * (self.hi - self.lo)] * 2 + [self.centre] * 2, np.float64)
+        # numpy's stubs type solve() of float64 arrays as floating[Any]
+        return self.centre + cast(Array, np.linalg.solve(self.mixing, target - self.centre))

@@ -77,7 +77,12 @@ class MavSim:
         sample(self.params, self.cfg, rows, rng)
         self.physics.refresh()
         s = self.state
-        p, q = (init.p, init.q) if init.hang_xy is None else self.hanging_pose(init.hang_xy, rows)
+        if init.hang_xy is not None:
+            p, q = self.hanging_pose(init.hang_xy, rows)
+        elif init.p is not None and init.q is not None:
+            p, q = init.p, init.q
+        else:
+            raise ValueError("an InitialState needs p and q, or hang_xy")
         s.p[:, rows], s.q[:, rows], s.v[:, rows], s.w[:, rows] = p, q, init.v, init.w
         self.ppm[rows] = init.ppm
         self.ppm_delta[rows] = 0.0
@@ -148,7 +153,7 @@ class MavSim:
     def action_latency_s(self) -> Array:
         """Each env's action latency for its next command (s): its own plus the PPM-frame wait."""
         frame_wait = np.rint(self._frame_phase * self.cfg.action.ppm_frame_s / self.cfg.substep_s)
-        return (self.params.action_latency + frame_wait) * self.cfg.substep_s
+        return (self.params.action_latency.astype(np.float64) + frame_wait) * self.cfg.substep_s
 
     def observe_raw(self) -> Array:
         """The 23 raw observation values ``(N, 23)``: delayed mocap estimates and the current PPM."""

@@ -138,6 +138,7 @@ class MavTask:
             "true_alpha": phys.alpha.T.copy(),
         }
         if self.spec.at_goal is not None:
+            assert isinstance(self.goal, WaypointGoal), "the waypoint is the one goal with at_goal and hold_s"
             at = self.spec.at_goal(raw, self.goal)
             self.held_s = np.where(at, self.held_s + 1.0 / self.cfg.control_hz, 0.0)
             info["held_s"] = self.held_s.copy()

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
+Mask = NDArray[np.bool_]
 _EPS = 1e-12
 
 
@@ -35,7 +36,7 @@ def hull_outline(length: float, beam: float) -> Array:
     )
 
 
-def ray_distances(origin: Array, angle: Array, segments: Array, valid: Array, max_range: float) -> Array:
+def ray_distances(origin: Array, angle: Array, segments: Array, valid: Mask, max_range: float) -> Array:
     """Distance along each ray to the nearest segment, capped at ``max_range``.
 
     ``origin (N, R, 2)`` and ``angle (N, R)`` (rad from north) define the rays; ``segments (N, S, 4)``
@@ -82,7 +83,7 @@ def segment_distance(a: Array, b: Array) -> Array:
     return np.where(crosses, 0.0, ends)
 
 
-def hull_clearance(pos: Array, psi: Array, outline: Array, segments: Array, valid: Array) -> Array:
+def hull_clearance(pos: Array, psi: Array, outline: Array, segments: Array, valid: Mask) -> Array:
     """Smallest distance ``(N,)`` between each ship's hull outline and its valid segments (inf if none)."""
     corners = body_to_world(pos, psi, outline)
     edges = np.concatenate([corners, np.roll(corners, -1, axis=1)], axis=-1)  # (N, P, 4)

@@ -129,18 +129,20 @@ class _LimitedLoader(yaml.SafeLoader):
 
     def __init__(self, stream: str, limits: DocumentLimits) -> None:
         super().__init__(stream)
-        self.limits, self.path = limits, []
+        self.limits = limits
+        self.path: list[object] = []
 
-    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+    # types-PyYAML types ``index`` as int; PyYAML passes the key node, the item's position or None
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node | None:
         if parent is None:
-            return super().compose_node(parent, index)
+            return super().compose_node(parent, index)  # type: ignore[arg-type]  # see above
         # a mapping value comes with its key node, a sequence item with its position, a key with None
         part = index.value if isinstance(index, yaml.ScalarNode) else "?" if index is None else index
         self.path.append(part)
         try:
             if len(self.path) > self.limits.max_depth:
                 raise DocumentError(self.path, self.limits.too_deep())
-            return super().compose_node(parent, index)
+            return super().compose_node(parent, index)  # type: ignore[arg-type]  # see above
         finally:
             self.path.pop()
 

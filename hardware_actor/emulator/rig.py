@@ -109,7 +109,7 @@ class RigEmulator:
     def _run(self) -> None:
         period, clock = 1.0 / self.cfg.mav.control_hz, self.clock
         deadline = clock.now()
-        seq, values = 0, ()
+        seq, values = 0, tuple[float, ...]()  # no mocap frame yet
         while not self._stop.is_set():
             if self._steady.is_set():
                 self._hang_still()

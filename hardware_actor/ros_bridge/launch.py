@@ -9,6 +9,7 @@ import subprocess
 import time
 import xmlrpc.client
 from pathlib import Path
+from typing import Any
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SYSTEM_PYTHON = "/usr/bin/python3"
@@ -72,13 +73,14 @@ class RosCore:
         master = xmlrpc.client.ServerProxy(self.uri)
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            _, _, (pubs, subs, _) = master.getSystemState("/tether")
+            state: Any = master.getSystemState("/tether")  # XML-RPC: [code, message, [pubs, subs, srvs]]
+            _, _, (pubs, subs, _) = state
             have_pub, have_sub = {t for t, _ in pubs}, {t for t, _ in subs}
             if set(publishers) <= have_pub and set(subscribers) <= have_sub:
                 return
             for proc in self._procs:
                 if proc.poll() is not None:
-                    raise RuntimeError(f"{proc.args} exited with {proc.returncode}; logs in {self._home}")
+                    raise RuntimeError(f"{proc.args!r} exited with {proc.returncode}; logs in {self._home}")
             time.sleep(0.05)
         raise TimeoutError(
             f"topics not up in {timeout} s: publishers {publishers}, subscribers {subscribers}"
