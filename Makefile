@@ -2,6 +2,7 @@
 #   make train   -- train the default experiment (deploy/configs/laptop.yaml) on a local, embedded Ray
 #   make test    -- install the Debian packages the tests need, then run the whole test suite
 #   (make test-fast runs the unit tier alone: no Debian packages, no Ray)
+#   make lint    -- the static checks test and test-fast also run: ruff, ruff format, the import contracts, mypy
 PYTHON ?= python3
 VENV := .venv
 STAMP := $(VENV)/.installed
@@ -10,12 +11,13 @@ ARGS ?=
 
 .PHONY: train test test-fast lint bench venv
 FAST := not slow and not ray and not ros and not firmware
+CONSTRAINTS := deploy/constraints-dev.txt
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(CONSTRAINTS)
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q "torch==2.13.0"
-	$(VENV)/bin/pip install -q -e ".[dev,bench]"
+	$(VENV)/bin/pip install -q -c $(CONSTRAINTS) -e ".[dev,bench]"
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -23,18 +25,21 @@ venv: $(STAMP)
 train: $(STAMP)
 	$(VENV)/bin/tether train --config $(CONFIG) $(ARGS)
 
+# ruff, then the format, the import contracts (pyproject [tool.importlinter]) and the types ([tool.mypy])
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/lint-imports
+	$(VENV)/bin/mypy
+
 test: $(STAMP)
 	bash deploy/install_system_deps.sh
-	$(VENV)/bin/ruff check .
+	$(MAKE) lint
 	$(VENV)/bin/pytest -q -ra $(ARGS)
 
 # the unit tier: no Debian packages, no Ray, no firmware; a couple of minutes
-test-fast: $(STAMP)
-	$(VENV)/bin/ruff check .
+test-fast: lint
 	$(VENV)/bin/pytest -q -ra -m "$(FAST)" $(ARGS)
-
-lint: $(STAMP)
-	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check . && duplicates --change
 
 bench: $(STAMP)
 	$(VENV)/bin/tether bench core
