@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from distributed.replay import Table, decode_keys, encode_keys
+from distributed.replay import SourceDraw, Table, decode_keys, encode_keys
 from distributed.replay_config import ReplayConfig
+from distributed.shard import ReplayShard
 from tests.distributed.helpers import make_batch
 
 
@@ -142,3 +143,11 @@ def test_memory_of_a_million_mav_transitions_is_near_raw_bytes():
     )  # obs, next_obs, action, reward, done, discount, version
     held = sum(r.nbytes() for r in t.rings.values())
     assert held <= 1.25 * raw
+
+
+def test_a_shard_draws_nothing_for_a_plan_of_sources_it_does_not_hold():
+    shard = ReplayShard({"mav": (3, 2)}, ReplayConfig(min_size=1))
+    shard.insert("mav", make_batch(8))
+    assert shard.draw_many("mav", {"real": SourceDraw(4, 8, 8.0)}, 3) == []
+    drawn = shard.draw_many("mav", {"sim": SourceDraw(4, 8, 8.0), "real": SourceDraw(2, 8, 8.0)}, 3)
+    assert [len(b) for b in drawn] == [4, 4, 4]

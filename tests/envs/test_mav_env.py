@@ -135,6 +135,14 @@ def _still_sim(latency_s: float, hz: float) -> MavSim:
     return sim
 
 
+def test_a_start_without_a_pose_or_a_hang_offset_is_refused() -> None:
+    sim = MavSim(1, MavConfig(randomisation={"enabled": False}))
+    z = np.zeros((3, 1))
+    start = InitialState(None, None, z, z, sim.cast.trim[None])
+    with pytest.raises(ValueError, match="needs p and q, or hang_xy"):
+        sim.reset(np.ones(1, bool), np.random.default_rng(0), start)
+
+
 @pytest.mark.parametrize(("latency_s", "hz", "lag_steps"), [(0.0, 5.0, 0), (0.04, 5.0, 0), (0.05, 20.0, 1)])
 def test_action_latency_delays_the_actuators(latency_s: float, hz: float, lag_steps: int) -> None:
     sim = _still_sim(latency_s, hz)
