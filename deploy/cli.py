@@ -34,6 +34,7 @@ def _config_source(args: argparse.Namespace) -> str:
 def _train(args: argparse.Namespace) -> int:
     from distributed.checkpoints import load_run_checkpoint
     from distributed.config import ExperimentConfig
+    from distributed.local_run import LocalTrainer
     from distributed.run import Trainer
 
     overrides = list(args.set or [])
@@ -61,7 +62,8 @@ def _train(args: argparse.Namespace) -> int:
         stem = Path(args.config).stem if args.config else "default"
         run_dir = Path(args.run_dir or f"runs/{stem}-{time.strftime('%Y%m%d-%H%M%S')}")
     try:
-        trainer = Trainer(cfg, run_dir, resume=args.resume is not None, init_from=args.init_from)
+        trainer_class = LocalTrainer if args.local else Trainer
+        trainer = trainer_class(cfg, run_dir, resume=args.resume is not None, init_from=args.init_from)
     except ValidationError as e:  # an env validates its own config (env.kwargs) when it is built
         raise ConfigError(format_validation_error(f"{_config_source(args)}: {e.title}", e)) from None
     summary = trainer.run()
@@ -172,6 +174,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="start a new run from this checkpoint's networks (empty replay), e.g. a shipped policy",
     )
     t.add_argument("--address", help="join a cluster: auto or HOST:PORT (default: start a local Ray)")
+    t.add_argument(
+        "--local", action="store_true", help="in this one process, without Ray (no rig, no eval scenarios)"
+    )
     t.add_argument(
         "--rerun",
         nargs="+",

@@ -15,11 +15,12 @@ from collections import deque
 from typing import Any
 
 import numpy as np
-import ray
 from numpy.typing import NDArray
 
 from distributed.replay import SourceDraw, TableCounts, decode_keys, normalise_weights, split_sources
 from distributed.replay_config import ReplayConfig
+from distributed.shard import ReplayShard
+from distributed.shard_link import InlineLink, RayLink, ShardLink
 from learner.batch import SampleBatch
 
 
@@ -30,7 +31,8 @@ def concat_samples(parts: list[SampleBatch]) -> SampleBatch:
 
 
 class ReplayClient:
-    """Samples across ``shards`` (Ray actors of :class:`distributed.shard.ReplayShard`).
+    """Samples across ``shards`` (Ray actors of :class:`distributed.shard.ReplayShard`, or the shards
+    themselves: :meth:`in_process`); a :class:`learner.ports.SampleSource`.
 
     The learner calls :meth:`next_batch`; each round trip brings up to ``prefetch`` batches and the next
     round trip is already in flight while the learner works through them, so the Ray call overhead is paid
@@ -40,13 +42,23 @@ class ReplayClient:
     def __init__(
         self, shards: list[Any], cfg: ReplayConfig, timeout_s: float, seed: int = 0, prefetch: int = 4
     ) -> None:
-        self.shards, self.cfg, self.timeout_s, self.prefetch = shards, cfg, timeout_s, prefetch
+        self.link: ShardLink = RayLink(shards, timeout_s)
+        self.cfg, self.prefetch = cfg, prefetch
         self.rng = np.random.default_rng(seed)
         self.counts: dict[str, list[TableCounts]] = {}
         self.inserted: dict[str, int] = {}
         self._drawn: dict[str, int] = {}  # rows planned since the last refresh (the shards' counts lag)
         self._queues: dict[tuple[str, int], deque[SampleBatch]] = {}
         self._pending: dict[tuple[str, int], list[Any]] = {}
+
+    @classmethod
+    def in_process(
+        cls, shards: list[ReplayShard], cfg: ReplayConfig, seed: int, prefetch: int
+    ) -> ReplayClient:
+        """A client of shards in this process (no Ray)."""
+        client = cls([], cfg, 0.0, seed=seed, prefetch=prefetch)
+        client.link = InlineLink(shards)
+        return client
 
     @property
     def sizes(self) -> dict[str, list[int]]:
@@ -55,7 +67,7 @@ class ReplayClient:
 
     def refresh(self) -> None:
         """Ask every shard for its tables' counts (one round trip, with a deadline)."""
-        answers = ray.get([s.counts.remote() for s in self.shards], timeout=self.timeout_s)
+        answers = self.link.gather([self.link.call(k, "counts") for k in range(self.link.count)])
         self.counts = {t: [a[t] for a in answers] for t in answers[0]}
         self.inserted = {t: sum(c.env_inserted for c in cs) for t, cs in self.counts.items()}
         self._drawn = dict.fromkeys(self.counts, 0)
@@ -105,23 +117,23 @@ class ReplayClient:
             return []
         self._drawn[task] += count * batch_size
         plans = self.plan(task, batch_size)
-        return [s.draw_many.remote(task, p, count) for s, p in zip(self.shards, plans, strict=True) if p]
+        return [self.link.call(k, "draw_many", task, p, count) for k, p in enumerate(plans) if p]
 
     def _collect(self, refs: list[Any]) -> list[SampleBatch]:
         if not refs:
             return []
-        parts: list[list[SampleBatch]] = ray.get(refs, timeout=self.timeout_s)
+        parts: list[list[SampleBatch]] = self.link.gather(refs)
         ready = min(len(p) for p in parts)
         return [normalise_weights(concat_samples([p[j] for p in parts])) for j in range(ready)]
 
     def update_priorities(self, task: str, keys: NDArray[np.int64], td_abs: NDArray[np.floating]) -> None:
         """Fire-and-forget priority updates, routed to the shard each key came from."""
         _, _, shard = decode_keys(keys)
-        for k, s in enumerate(self.shards):
+        for k in range(self.link.count):
             mask = shard == k
             if mask.any():
-                s.update_priorities.remote(task, keys[mask], td_abs[mask])
+                self.link.call(k, "update_priorities", task, keys[mask], td_abs[mask])
 
     def stats(self) -> list[dict[str, Any]]:
         """Per-shard statistics."""
-        return ray.get([s.stats.remote() for s in self.shards], timeout=self.timeout_s)
+        return self.link.gather([self.link.call(k, "stats") for k in range(self.link.count)])

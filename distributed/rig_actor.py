@@ -143,8 +143,8 @@ class RigActor:
     def _get_if_newer(self, version: int) -> PolicyWeights | None:
         """Newer weights from the store, or None; every remote wait has the configured deadline."""
         timeout = self.rig.call_timeout_s
-        answer = ray.get(self.store.get_if_newer.remote(self.task_name, version), timeout=timeout)
-        return None if answer is None else ray.get(answer[1][0], timeout=timeout)
+        offer = ray.get(self.store.get_if_newer.remote(self.task_name, version), timeout=timeout)
+        return None if offer is None else ray.get(offer.ref, timeout=timeout)
 
     def _confirmed(self) -> bool:
         """The operator's go (:meth:`confirm`; on the emulator its stand-in steadies the MAV and goes),

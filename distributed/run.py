@@ -3,6 +3,9 @@
 The learner runs in the driver process (``tether train``), one :class:`DDPGLearner` per task::
 
     sample from every shard -> update -> (every M updates) ray.put weights -> actors pull the newest
+
+:class:`Trainer` wires it over Ray; its ``_wire`` ... ``_idle`` hooks are all that
+:class:`distributed.local_run.LocalTrainer` replaces to run the same loop in one process.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
 from actors.evaluate import EvalResult
 from actors.rerun_log.viewer import how_to_open, resolve
+from distributed.actor_ports import RayShardSink, RayWeightSource
 from distributed.checkpoints import (
     LearnerSnapshot,
     init_learners,
@@ -42,7 +46,9 @@ from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
 from distributed.task_state import TaskState
 from distributed.weights import WeightStore, publish
+from learner.batch import PolicyWeights
 from learner.ddpg import DDPGLearner
+from learner.ports import SampleSource
 
 log = logging.getLogger(__name__)
 RemoteShard = ray.remote(ReplayShard)
@@ -97,6 +103,9 @@ class Trainer:
     ``init_from`` (a checkpoint directory) instead starts a new run from that checkpoint's networks and
     optimisers, with an empty replay: fine-tuning on a changed reward, or a curriculum across tasks."""
 
+    REFRESH_S = 0.2  # how often the loop reads the replay's counts
+    replay: SampleSource
+
     def __init__(
         self, cfg: ExperimentConfig, run_dir: Path, *, resume: bool = False, init_from: Path | None = None
     ) -> None:
@@ -137,8 +146,7 @@ class Trainer:
     def _store_demos(self, task: TaskState) -> None:
         if not task.demos:
             return
-        timeout = self.cfg.run.call_timeout_s
-        ray.get([self.shards[0].insert.remote(task.name, b, key) for key, b in task.demos], timeout=timeout)
+        self._insert_demos(task)
         rows = sum(len(b) for _, b in task.demos)
         log.info("%s: %d demo transitions from %s", task.name, rows, ", ".join(task.cfg.demos))
 
@@ -163,10 +171,27 @@ class Trainer:
     # --- wiring -------------------------------------------------------------------------------------
 
     def _start(self) -> None:
-        start_ray(self.cfg.cluster, local_resources(self.cfg.rig))
         self.rerun_cfg = resolve(self.cfg.rerun, self.run_dir)
+        self._wire()
         self.rerun = LearnerLogger(self.rerun_cfg, run_blueprint(self.cfg))
         log.info(how_to_open(self.cfg.rerun, self.rerun_cfg, self.run_dir))
+        self.replay.refresh()  # the rows a resumed run restored
+        self.steps_offset = max(self.env_steps_before - int(sum(self.replay.inserted.values())), 0)
+        for task in self.tasks.values():
+            task.cap_base = (task.learner.updates, self.replay.inserted.get(task.name, 0))
+            self._store_demos(task)
+            self._publish(task)
+            self._start_actors(task)
+        self.rig = self._launch_rig()
+
+    def _actor_seed(self, task: TaskState, i: int) -> int:
+        return self.cfg.run.seed * 10_007 + 97 * i + 7919 * task.restarts + int(self.elapsed_before)
+
+    # --- the Ray hooks (LocalTrainer replaces them) -------------------------------------------------
+
+    def _wire(self) -> None:
+        """Start Ray, the replay shards, the weight store and the learner's replay client."""
+        start_ray(self.cfg.cluster, local_resources(self.cfg.rig))
         rc = self.cfg.replay
         specs = {n: t.spec.table() for n, t in self.tasks.items()}
         # the replay (and its files) and the weight store live on the driver's node, wherever Ray starts
@@ -186,35 +211,81 @@ class Trainer:
         self.store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1, scheduling_strategy=here).remote()
         run, prefetch = self.cfg.run, self.cfg.learner.prefetch_batches
         self.replay = ReplayClient(self.shards, rc, run.call_timeout_s, seed=run.seed, prefetch=prefetch)
-        self.replay.refresh()  # the rows a resumed run restored
-        self.steps_offset = max(self.env_steps_before - int(sum(self.replay.inserted.values())), 0)
-        for task in self.tasks.values():
-            task.cap_base = (task.learner.updates, self.replay.inserted.get(task.name, 0))
-            self._store_demos(task)
-            self._publish(task)
-            for i in range(task.cfg.actors.num_actors):
-                task.actors.append(self._make_actor(task, i))
-                task.runs[i] = task.actors[i].run.remote()
-        self.rig = RigHandle.launch(self.cfg, self.shards[0], self.store, self.rerun_cfg)  # None: no rig
+
+    def _launch_rig(self) -> RigHandle | None:
+        return RigHandle.launch(self.cfg, self.shards[0], self.store, self.rerun_cfg)  # None: no rig
+
+    def _start_actors(self, task: TaskState) -> None:
+        for i in range(task.cfg.actors.num_actors):
+            task.actors.append(self._make_actor(task, i))
+            task.runs[i] = task.actors[i].run.remote()
 
     def _make_actor(self, task: TaskState, i: int) -> Any:
-        seed = self.cfg.run.seed * 10_007 + 97 * i + 7919 * task.restarts + int(self.elapsed_before)
+        shard = self.shards[i % len(self.shards)]
         return RemoteSimActor.options(
             num_cpus=task.cfg.actors.cpus_per_actor, max_restarts=-1, max_task_retries=0, max_concurrency=4
         ).remote(
             task.cfg,
             f"{task.name}-sim-{i}",
-            self.shards[i % len(self.shards)],
-            self.store,
-            seed,
+            RayShardSink(shard, task.name, task.cfg.actors.max_inflight_inserts),
+            RayWeightSource(self.store, task.name),
+            self._actor_seed(task, i),
             self.rerun_cfg,
         )
+
+    def _insert_demos(self, task: TaskState) -> None:
+        timeout = self.cfg.run.call_timeout_s
+        ray.get([self.shards[0].insert.remote(task.name, b, key) for key, b in task.demos], timeout=timeout)
+
+    def _put_weights(self, task: str, weights: PolicyWeights) -> None:
+        publish(self.store, task, weights, self.cfg.run.call_timeout_s)
+
+    def _launch_eval(self, task: TaskState) -> Any:
+        """Start evaluating the task's current policy; :meth:`_eval_outcome` reads the result."""
+        weights = ray.put(task.learner.policy_weights())
+        run = self.cfg.run
+        return evaluate_remote.remote(
+            task.cfg, weights, run.eval_episodes, run.seed + EVAL_SEED_OFFSET, task.scenarios
+        )
+
+    def _eval_outcome(self, task: TaskState) -> EvalResult | None:
+        """The running evaluation's result; None while it runs, or if it failed (then it is dropped)."""
+        ready, _ = ray.wait([task.eval_ref], timeout=0)
+        if not ready:
+            return None
+        try:
+            result: EvalResult = ray.get(task.eval_ref, timeout=self.cfg.run.call_timeout_s)
+        except ray.exceptions.RayError as e:
+            log.warning("evaluation of %s failed: %s", task.name, e)
+            task.eval_ref = task.eval_snapshot = None
+            return None
+        return result
+
+    def _sync_replay(self, wait: bool) -> None:
+        """fsync every shard's log; ``wait``: until done (a shard that cannot loses its last interval)."""
+        refs = [shard.sync.remote() for shard in self.shards]
+        if not wait:
+            return
+        try:
+            ray.get(refs, timeout=self.cfg.run.call_timeout_s)
+        except REMOTE_ERRORS as e:
+            log.warning("a replay shard did not sync at shutdown (%s)", type(e).__name__)
+
+    def _stop_actors(self) -> None:
+        for actor in [a for t in self.tasks.values() for a in t.actors]:
+            actor.stop.remote()
+        refs = [r for t in self.tasks.values() for r in t.runs.values()]
+        ray.wait(refs, num_returns=len(refs), timeout=self.cfg.run.call_timeout_s)
+
+    def _idle(self) -> None:
+        """Nothing to learn now: the actors fill the replay meanwhile."""
+        time.sleep(0.005)
 
     def _publish(self, task: TaskState) -> None:
         """Broadcast the task's weights; a store that does not answer is skipped (the next publish, a
         newer version, tries again)."""
         try:
-            publish(self.store, task.name, task.learner.publish(), self.cfg.run.call_timeout_s)
+            self._put_weights(task.name, task.learner.publish())
         except REMOTE_ERRORS as e:
             self.health.failed("weight store", e)
         else:
@@ -288,14 +359,8 @@ class Trainer:
 
     def _evaluate(self, task: TaskState, now: float) -> None:
         if task.eval_ref is not None:
-            ready, _ = ray.wait([task.eval_ref], timeout=0)
-            if not ready:
-                return
-            try:
-                result: EvalResult = ray.get(task.eval_ref, timeout=self.cfg.run.call_timeout_s)
-            except ray.exceptions.RayError as e:
-                log.warning("evaluation of %s failed: %s", task.name, e)
-                task.eval_ref = task.eval_snapshot = None
+            result = self._eval_outcome(task)
+            if result is None:
                 return
             task.eval_ref, evaluated, task.eval_snapshot = None, task.eval_snapshot, None
             task.eval_return = result.mean_return
@@ -307,14 +372,7 @@ class Trainer:
         elif now - self.last_eval.get(task.name, -math.inf) >= self.cfg.run.eval_every_s:
             self.last_eval[task.name] = now
             task.eval_snapshot = self._snapshot_learners(now)  # what best/ keeps if this result wins
-            weights = ray.put(task.learner.policy_weights())
-            task.eval_ref = evaluate_remote.remote(
-                task.cfg,
-                weights,
-                self.cfg.run.eval_episodes,
-                self.cfg.run.seed + EVAL_SEED_OFFSET,
-                task.scenarios,
-            )
+            task.eval_ref = self._launch_eval(task)
 
     def _snapshot_learners(self, now: float) -> LearnerSnapshot:
         learners = {n: t.learner for n, t in self.tasks.items()}
@@ -347,8 +405,7 @@ class Trainer:
             },
         }
         save_run_checkpoint(directory, snap.states, meta)
-        for shard in self.shards:
-            shard.sync.remote()
+        self._sync_replay(wait=False)
 
     def _snapshot(self, env_steps: int, now: float, steps_rate: float, upd_rate: float) -> dict[str, Any]:
         try:
@@ -396,7 +453,7 @@ class Trainer:
         try:
             while not self.stop_event.is_set():
                 now = time.monotonic()
-                if now - last_refresh >= 0.2:
+                if now - last_refresh >= self.REFRESH_S:
                     try:
                         self.replay.refresh()
                     except REMOTE_ERRORS as e:
@@ -426,8 +483,8 @@ class Trainer:
                 if now - last_ckpt >= rc.checkpoint_every_s:
                     self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
                     last_ckpt = now
-                if not learned:
-                    time.sleep(0.005)  # back off while replay fills up or the update ratio holds us
+                if not learned:  # replay fills up or the update ratio holds us back
+                    self._idle()
         except KeyboardInterrupt:
             log.warning("interrupted: writing the final checkpoint")
         except RemoteGone as e:
@@ -447,10 +504,7 @@ class Trainer:
 
     def _shutdown(self, progress: Progress) -> None:
         now = time.monotonic()
-        for actor in [a for t in self.tasks.values() for a in t.actors]:
-            actor.stop.remote()
-        refs = [r for t in self.tasks.values() for r in t.runs.values()]
-        ray.wait(refs, num_returns=len(refs), timeout=self.cfg.run.call_timeout_s)
+        self._stop_actors()
         if self.rig is not None:  # e-stop, then deliver its spool before the final checkpoint
             self.rig.stop(self.cfg.run.call_timeout_s)
         try:
@@ -459,10 +513,7 @@ class Trainer:
             log.warning("replay did not answer at shutdown (%s)", type(e).__name__)
         if not self.diverged:
             self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
-        try:
-            ray.get([s.sync.remote() for s in self.shards], timeout=self.cfg.run.call_timeout_s)
-        except REMOTE_ERRORS as e:  # a shard that cannot sync loses at most its last persist interval
-            log.warning("a replay shard did not sync at shutdown (%s)", type(e).__name__)
+        self._sync_replay(wait=True)
         progress.close()
         self.rerun.close()
 

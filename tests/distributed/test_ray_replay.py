@@ -9,7 +9,7 @@ from distributed.replay import encode_keys
 from distributed.replay_client import ReplayClient
 from distributed.replay_config import ReplayConfig
 from distributed.run import RemoteShard, RemoteWeightStore
-from distributed.weights import publish
+from distributed.weights import WeightsOffer, publish
 from learner.batch import PolicyWeights
 from tests.distributed.helpers import make_batch
 
@@ -64,8 +64,9 @@ def test_weight_store_versions_only_go_up(ray_local):
     w = PolicyWeights(3, {"w": np.ones(2, np.float32)})
     publish(store, "mav", w, timeout_s=30)
     assert ray.get(store.get_if_newer.remote("mav", 3), timeout=30) is None
-    version, (ref,) = ray.get(store.get_if_newer.remote("mav", 2), timeout=30)
-    assert version == 3 and ray.get(ref).params["w"].tolist() == [1.0, 1.0]
+    offer = ray.get(store.get_if_newer.remote("mav", 2), timeout=30)
+    assert isinstance(offer, WeightsOffer) and offer.version == 3
+    assert ray.get(offer.ref).params["w"].tolist() == [1.0, 1.0]
     with pytest.raises(ValueError, match="not newer"):
         ray.get(store.publish.remote("mav", 3, [ray.put(w)]), timeout=30)
     with pytest.raises(FloatingPointError):
@@ -143,23 +144,25 @@ def test_a_sim_actor_acts_on_through_a_weight_store_restart_and_takes_the_next_w
     """Before, the answer of a killed store (or the weights it pointed to) raised out of the acting loop
     on every poll after the kill, so the actor's loop failed and was restarted again and again."""
     from deploy.config_loader import load_config
+    from distributed.actor_ports import RayShardSink, RayWeightSource
     from distributed.sim_actor import SimActor
 
     ray = ray_local
     task = load_config("pendulum", ["actors.envs_per_actor=2", "actors.weight_poll_s=0.0"]).all_tasks()[0]
     shard = RemoteShard.options(num_cpus=0).remote({task.task_name: (3, 1)}, ReplayConfig(persist=False))
     store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1).remote()
-    actor = SimActor(task, "sim-0", shard, store, seed=0)
+    weights = RayWeightSource(store, task.task_name)
+    actor = SimActor(task, "sim-0", RayShardSink(shard, task.task_name, 4), weights, seed=0)
     params = {k: v.numpy().copy() for k, v in actor.loop.policy.net.state_dict().items()}
     publish(store, task.task_name, PolicyWeights(1, params), timeout_s=30)
     actor.run(max_seconds=1.0)
     assert actor.loop.policy.version == 1
     publish(store, task.task_name, PolicyWeights(2, params), timeout_s=30)
-    actor._weights_request = store.get_if_newer.remote(task.task_name, 1)  # answered, not yet read
-    ray.get(actor._weights_request, timeout=30)
+    weights._request = store.get_if_newer.remote(task.task_name, 1)  # answered, not yet read
+    ray.get(weights._request, timeout=30)
     ray.kill(store, no_restart=False)
     steps = actor.run(max_seconds=2.0)  # must not raise: the lost answer costs one poll
-    assert actor.weight_poll_failures >= 1 and steps > 0
+    assert weights.failures >= 1 and steps > 0
     for _ in range(300):  # the restarted store is empty until the learner publishes again
         try:
             publish(store, task.task_name, PolicyWeights(3, params), timeout_s=5)
