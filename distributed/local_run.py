@@ -49,7 +49,9 @@ def unsupported(cfg: ExperimentConfig) -> list[str]:
 
 
 class LocalTrainer(Trainer):
-    """A :class:`Trainer` whose replay, weight store and actors live in this process."""
+    """A :class:`Trainer` whose replay, weight store and actors live in this process. Its actors have no
+    Ray task (``TaskState.runs`` stays empty), so the inherited supervision has nothing to restart: an
+    actor's failure ends the run, with its checkpoint."""
 
     REFRESH_S = 0.0  # counts are a function call away: read them every loop
 
@@ -87,7 +89,7 @@ class LocalTrainer(Trainer):
                 self.rerun_cfg,
             )
             task.actors.append(actor)
-        torch.set_num_threads(self.cfg.learner.torch_threads)  # a SimActor sets 1 for its process
+        self._learner_threads()
 
     def _insert_demos(self, task: TaskState) -> None:
         for key, batch in task.demos:
@@ -100,7 +102,9 @@ class LocalTrainer(Trainer):
         """Evaluate now; the loop reads the result on its next pass, as it reads a finished Ray task."""
         run = self.cfg.run
         weights = task.learner.policy_weights()
-        return evaluate_weights(task.cfg, weights, run.eval_episodes, run.seed + EVAL_SEED_OFFSET)
+        result = evaluate_weights(task.cfg, weights, run.eval_episodes, run.seed + EVAL_SEED_OFFSET)
+        self._learner_threads()
+        return result
 
     def _eval_outcome(self, task: TaskState) -> EvalResult | None:
         result: EvalResult = task.eval_ref
@@ -118,6 +122,10 @@ class LocalTrainer(Trainer):
         """One step of every actor; an actor's failure ends the run (its checkpoint is written)."""
         for actor in self._actors():
             actor.step()
+
+    def _learner_threads(self) -> None:
+        """The learner's torch threads again: a SimActor and an evaluation set 1 for their process."""
+        torch.set_num_threads(self.cfg.learner.torch_threads)
 
     def _actors(self) -> list[SimActor]:
         return [a for t in self.tasks.values() for a in t.actors]

@@ -171,8 +171,8 @@ class Trainer:
     # --- wiring -------------------------------------------------------------------------------------
 
     def _start(self) -> None:
-        self.rerun_cfg = resolve(self.cfg.rerun, self.run_dir)
         self._wire()
+        self.rerun_cfg = resolve(self.cfg.rerun, self.run_dir)
         self.rerun = LearnerLogger(self.rerun_cfg, run_blueprint(self.cfg))
         log.info(how_to_open(self.cfg.rerun, self.rerun_cfg, self.run_dir))
         self.replay.refresh()  # the rows a resumed run restored

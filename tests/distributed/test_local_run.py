@@ -36,7 +36,7 @@ SMALL = [
 
 
 @pytest.mark.timeout(300)  # about 20 s of one core
-def test_pendulum_learns_in_one_process_and_its_checkpoint_evaluates(tmp_path, capsys):
+def test_pendulum_learns_in_one_process_and_its_checkpoint_evaluates(tmp_path, capsys) -> None:
     run_dir = tmp_path / "run"
     args = ["train", "--local", "--config", "pendulum", "--run-dir", str(run_dir), "--max-env-steps", "3000"]
     assert main([*args, *[a for s in SMALL for a in ("--set", s)], "--set", "run.progress_bar=false"]) == 0
@@ -55,7 +55,7 @@ def test_pendulum_learns_in_one_process_and_its_checkpoint_evaluates(tmp_path, c
     assert result.mean_return > RANDOM_PENDULUM_RETURN + 600, result.mean_return
 
 
-def test_a_local_run_names_what_it_does_not_support(tmp_path):
+def test_a_local_run_names_what_it_does_not_support(tmp_path) -> None:
     cfg = load_config(
         "pendulum",
         ["replay.samples_per_insert=null", "learner.updates_per_env_step=null", "eval_scenarios=x.yaml"],
@@ -65,7 +65,7 @@ def test_a_local_run_names_what_it_does_not_support(tmp_path):
     assert not any(tmp_path.iterdir())  # refused before anything was written
 
 
-def test_both_wirings_implement_the_ports():
+def test_both_wirings_implement_the_ports() -> None:
     shard, store = ReplayShard({"mav": (3, 2)}, ReplayConfig(persist=False)), WeightStore[PolicyWeights]()
     sinks: list[TransitionSink] = [LocalShardSink(shard, "mav"), RayShardSink(None, "mav", 4)]
     sources: list[WeightSource] = [LocalWeightSource(store, "mav"), RayWeightSource(None, "mav")]
@@ -77,7 +77,7 @@ def test_both_wirings_implement_the_ports():
     )
 
 
-def test_the_weight_store_offers_a_frozen_dataclass_and_the_local_ports_move_data():
+def test_the_weight_store_offers_a_frozen_dataclass_and_the_local_ports_move_data() -> None:
     store: WeightStore[PolicyWeights] = WeightStore()
     weights = PolicyWeights(3, {"w": np.ones(2, np.float32)})
     publish_local(store, "mav", weights)
