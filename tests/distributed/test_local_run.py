@@ -4,6 +4,7 @@ process, without Ray; and the typed ports both wirings implement."""
 from __future__ import annotations
 
 import json
+import pickle
 
 import numpy as np
 import pytest
@@ -71,6 +72,8 @@ def test_both_wirings_implement_the_ports() -> None:
     sources: list[WeightSource] = [LocalWeightSource(store, "mav"), RayWeightSource(None, "mav")]
     assert all(isinstance(s, TransitionSink) for s in sinks)
     assert all(isinstance(s, WeightSource) for s in sources)
+    sink = pickle.loads(pickle.dumps(sinks[1]))  # how it crosses to the actor process: handle, task, limit
+    assert (sink.task, sink.max_inflight, len(sink._inflight)) == ("mav", 4, 0)
     client = ReplayClient.in_process([shard], ReplayConfig(persist=False), seed=0, prefetch=1)
     assert isinstance(client, SampleSource) and isinstance(
         ReplayClient([], ReplayConfig(), 1.0), SampleSource
