@@ -222,8 +222,15 @@ def run_chaos(plan: ChaosPlan, run_dir: Path, say: Any = print) -> dict[str, Any
     with child_log.open("w") as log:
         child = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT,
                                  start_new_session=True)  # fmt: skip
-    started = time.monotonic()
-    while time.monotonic() - started < plan.chaos_s and child.poll() is None:
+    started, kills_log = time.monotonic(), run_dir / "chaos.jsonl"
+
+    def kills_done() -> int:
+        return len(kills_log.read_text().splitlines()) if kills_log.exists() else 0
+
+    # chaos_s of training, and on a slow machine (a late start) on until every kill has been made
+    while child.poll() is None and time.monotonic() - started < 3 * plan.chaos_s:
+        if time.monotonic() - started >= plan.chaos_s and kills_done() >= plan.kills:
+            break
         time.sleep(1.0)
     if child.poll() is not None:
         raise RuntimeError(f"the run under chaos ended early: {child_log.read_text()[-3000:]}")
@@ -231,7 +238,7 @@ def run_chaos(plan: ChaosPlan, run_dir: Path, say: Any = print) -> dict[str, Any
     child.wait()
     before = _metrics(run_dir)
     reported = before[-1]["env_steps"] if before else 0
-    kills = [json.loads(x) for x in (run_dir / "chaos.jsonl").read_text().splitlines()]
+    kills = [json.loads(x) for x in kills_log.read_text().splitlines()] if kills_log.exists() else []
     on_disk = check_replay(run_dir, cfg)
     held = sum(on_disk["rows"].values()) + on_disk["pruned"]
     rate = reported / max(before[-1]["t"] if before else plan.chaos_s, 1.0)  # rows per second of the run

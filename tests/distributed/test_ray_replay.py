@@ -140,9 +140,9 @@ def test_with_two_shards_importance_weights_are_normalised_over_the_whole_replay
     assert np.mean(b.reward < 100) == pytest.approx(40 / 70, abs=0.04)  # drawn by priority, over shards
 
 
-def test_a_sim_actor_acts_on_through_a_weight_store_restart_and_takes_the_next_weights(ray_local):
-    """Before, the answer of a killed store (or the weights it pointed to) raised out of the acting loop
-    on every poll after the kill, so the actor's loop failed and was restarted again and again."""
+def test_a_sim_actor_acts_on_while_its_weight_store_is_gone_and_takes_the_next_weights(ray_local):
+    """Before, a poll of a dead or restarting store (or of the weights its answer pointed to) raised out of
+    the acting loop, so the actor's loop failed and was restarted on every poll until the store was back."""
     from deploy.config_loader import load_config
     from distributed.actor_ports import RayShardSink, RayWeightSource
     from distributed.sim_actor import SimActor
@@ -150,24 +150,26 @@ def test_a_sim_actor_acts_on_through_a_weight_store_restart_and_takes_the_next_w
     ray = ray_local
     task = load_config("pendulum", ["actors.envs_per_actor=2", "actors.weight_poll_s=0.0"]).all_tasks()[0]
     shard = RemoteShard.options(num_cpus=0).remote({task.task_name: (3, 1)}, ReplayConfig(persist=False))
-    store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1).remote()
+    store = RemoteWeightStore.options(num_cpus=0).remote()
     weights = RayWeightSource(store, task.task_name)
     actor = SimActor(task, "sim-0", RayShardSink(shard, task.task_name, 4), weights, seed=0)
     params = {k: v.numpy().copy() for k, v in actor.loop.policy.net.state_dict().items()}
     publish(store, task.task_name, PolicyWeights(1, params), timeout_s=30)
-    actor.run(max_seconds=1.0)
-    assert actor.loop.policy.version == 1
+    while actor.loop.policy.version < 1:  # two polls: the offer, then the weights
+        actor.step()
     publish(store, task.task_name, PolicyWeights(2, params), timeout_s=30)
-    weights._request = store.get_if_newer.remote(task.task_name, 1)  # answered, not yet read
-    ray.get(weights._request, timeout=30)
-    ray.kill(store, no_restart=False)
-    steps = actor.run(max_seconds=2.0)  # must not raise: the lost answer costs one poll
-    assert weights.failures >= 1 and steps > 0
-    for _ in range(300):  # the restarted store is empty until the learner publishes again
-        try:
-            publish(store, task.task_name, PolicyWeights(3, params), timeout_s=5)
-            break
-        except (ray.exceptions.RayError, ValueError):
-            continue
-    actor.run(max_seconds=1.0)
+    weights._request = store.get_if_newer.remote(task.task_name, 1)
+    ray.get(weights._request, timeout=30)  # answered (an offer of v2), not yet read by the actor
+    ray.kill(store, no_restart=True)
+    with pytest.raises(ray.exceptions.RayActorError):  # gone for good: every later poll fails
+        ray.get(store.versions.remote(), timeout=30)
+    before = actor.loop.env_steps
+    for _ in range(20):
+        actor.step()  # must not raise: a failed poll costs that poll only
+    assert weights.failures >= 1 and actor.loop.env_steps > before and actor.loop.policy.version <= 2
+    fresh = RemoteWeightStore.options(num_cpus=0).remote()  # the learner's next store (a restart)
+    publish(fresh, task.task_name, PolicyWeights(3, params), timeout_s=30)
+    weights.store = fresh
+    for _ in range(20):
+        actor.step()
     assert actor.loop.policy.version == 3
