@@ -1,4 +1,5 @@
-"""Read a YAML config, apply ``--set a.b=value`` overrides, validate into :class:`ExperimentConfig`."""
+"""Read a YAML config (and the configs it ``extends``), apply ``--set a.b=value`` overrides, validate into
+:class:`ExperimentConfig`."""
 
 from __future__ import annotations
 
@@ -9,12 +10,22 @@ import yaml
 from pydantic import ValidationError
 
 from distributed.config import ExperimentConfig
-from envs.ship.scenarios import DocumentError, DocumentLimits, load_yaml_limited, short, yaml_problem
+from envs.ship.scenarios import (
+    DocumentError,
+    DocumentLimits,
+    check_document,
+    load_yaml_limited,
+    short,
+    yaml_problem,
+)
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 CONFIG_LIMITS = DocumentLimits(max_values=100_000, max_chars=1_000_000, max_depth=32)
 """A config file or one ``--set`` value, aliases expanded (the shipped configs: at most 323 values, 6 levels
-deep). Past these a run would write a config.json of hundreds of MB, or recurse until Python gives up."""
+deep). Past these a run would write a config.json of hundreds of MB, or recurse until Python gives up.
+A config merged with what it extends is held to them too."""
+MAX_CONFIG_FILES = 32
+"""Files one config may read through ``extends``, itself included (the shipped recipes read at most 4)."""
 
 
 class ConfigError(ValueError):
@@ -80,6 +91,81 @@ def format_validation_error(source: str, err: ValidationError) -> str:
     return f"{source}: {short(where, 200)}: {short(kind, 300)}{more}"
 
 
+def merge_trees(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    """``override`` laid over ``base``: mappings merge key by key; a list or a scalar replaces."""
+    merged = dict(base)
+    for key, value in override.items():
+        below = merged.get(key)
+        merged[key] = (
+            merge_trees(below, value) if isinstance(below, dict) and isinstance(value, dict) else value
+        )
+    return merged
+
+
+def _read_tree(file: Path) -> dict[str, Any]:
+    """The mapping one YAML file holds, within :data:`CONFIG_LIMITS`."""
+    try:
+        loaded = load_yaml_limited(file.read_text(), CONFIG_LIMITS)
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigError(f"{file}: cannot read the file ({short(str(e), 200)})") from None
+    except DocumentError as e:
+        raise ConfigError(f"{file}: {e}") from None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{file}: not valid YAML ({yaml_problem(e)})") from None
+    if loaded is not None and not isinstance(loaded, dict):
+        raise ConfigError(f"{file}: the top level must be a mapping")
+    return loaded or {}
+
+
+def _base_names(file: Path, tree: dict[str, Any]) -> list[str]:
+    """The names under ``extends`` (removed from ``tree``): one name or a list of them."""
+    names = tree.pop("extends", [])
+    names = [names] if isinstance(names, str) else names
+    if not isinstance(names, list) or not all(isinstance(n, str) and n for n in names):
+        raise ConfigError(f"{file}: extends: expected a config name or a list of names")
+    return names
+
+
+def find_base(file: Path, name: str) -> Path:
+    """The config ``name`` that ``file`` extends: looked up next to ``file`` and in its ``base/``, then in
+    ``deploy/configs/`` and its ``base/`` (``td3`` -> ``deploy/configs/base/td3.yaml``)."""
+    for folder in dict.fromkeys((file.parent, file.parent / "base", CONFIG_DIR, CONFIG_DIR / "base")):
+        for candidate in (folder / name, folder / f"{name}.yaml"):
+            if candidate.is_file():
+                return candidate
+    raise ConfigError(
+        f"{file}: extends {short(name)!r}: no such config (next to it, in deploy/configs/ or their base/)"
+    )
+
+
+def _compose(file: Path, chain: tuple[Path, ...], read: list[Path]) -> dict[str, Any]:
+    """``file`` laid over the configs it extends, in order; ``chain`` holds the files extending it (and
+    itself), resolved, and ``read`` every file read so far in this load."""
+    read.append(file)
+    if len(read) > MAX_CONFIG_FILES:
+        raise ConfigError(f"{file}: extends reads more than {MAX_CONFIG_FILES} config files")
+    tree = _read_tree(file)
+    merged: dict[str, Any] = {}
+    for name in _base_names(file, tree):
+        base = find_base(file, name)
+        key = base.resolve()
+        if key in chain:
+            loop = " -> ".join(p.name for p in (*chain[chain.index(key) :], key))
+            raise ConfigError(f"{file}: extends {short(name)!r}: a cycle ({loop})")
+        merged = merge_trees(merged, _compose(base, (*chain, key), read))
+    return merge_trees(merged, tree)
+
+
+def read_config_tree(file: Path) -> dict[str, Any]:
+    """The mapping ``file`` describes, merged with what it extends and held to :data:`CONFIG_LIMITS`."""
+    tree = _compose(file, (file.resolve(),), [])
+    try:
+        check_document(tree, CONFIG_LIMITS, hint=" (with what it extends)")
+    except DocumentError as e:
+        raise ConfigError(f"{file}: {e}") from None
+    return tree
+
+
 def load_config(path: str | Path | None, overrides: list[str] = ()) -> ExperimentConfig:
     """Validated config from ``path`` (or the defaults) plus overrides; raises :class:`ConfigError`."""
     tree: dict[str, Any] = {}
@@ -87,17 +173,7 @@ def load_config(path: str | Path | None, overrides: list[str] = ()) -> Experimen
     if path is not None:
         file = resolve_config_path(path)
         source = str(file)
-        try:
-            loaded = load_yaml_limited(file.read_text(), CONFIG_LIMITS)
-        except (OSError, UnicodeDecodeError) as e:
-            raise ConfigError(f"{file}: cannot read the file ({short(str(e), 200)})") from None
-        except DocumentError as e:
-            raise ConfigError(f"{file}: {e}") from None
-        except yaml.YAMLError as e:
-            raise ConfigError(f"{file}: not valid YAML ({yaml_problem(e)})") from None
-        if loaded is not None and not isinstance(loaded, dict):
-            raise ConfigError(f"{file}: the top level must be a mapping")
-        tree = loaded or {}
+        tree = read_config_tree(file)
     for item in overrides:
         _apply(tree, *parse_override(item))
     try:

@@ -7,6 +7,7 @@
 # small because an action integrates into the PPM: noise becomes a random walk of the throttle.
 # The goal's climb term is off and gamma is 0.995 (a 4 s horizon at 50 Hz): with climb reward and gamma
 # 0.99 the first 50 Hz run learnt to climb out of the cone in 1.2 s (runs/mav_ff50, RESULTS.md).
+extends: mav_td3
 env:
   id: tether/MAV-FreeFlight-v0
   kwargs:
@@ -17,36 +18,6 @@ env:
     config:
       control_hz: 50.0
 agent:
-  algo: td3
-  actor_hidden: [256, 256]
-  critic_hidden: [256, 256]
-  critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
-  tau: 0.005
   gamma: 0.995
-  batch_size: 256
-  n_step: 3
-actors:
-  num_actors: 2
-  envs_per_actor: 32
-  chunk_size: 128
-  warmup_steps: 5000
-  noise: {kind: gaussian, sigma: 0.1}
-replay:
-  capacity: 1000000
-  min_size: 10000
-  samples_per_insert: 64            # a quarter update per env step
-  samples_per_insert_buffer: 50000
-learner:
-  publish_every: 50
 run:
-  seed: 0
-  max_env_steps: 5000000
-  eval_every_s: 60
-  eval_episodes: 20
-  checkpoint_every_s: 120
   best_by: survival
-  progress_bar: false
-rerun:
-  mode: "off"

@@ -6,45 +6,20 @@
 # The study's arms before 2026-12-17 ran without a tilt limit in the sim, which the rig has (80 deg); the
 # 2026-12-17 arms add --set env.kwargs.goal.max_tilt_deg=80. The recipe that met the goal (25 % real, actor lr
 # 1e-5, from MAV-StringClimb-v0-5hz-tilt80): RESULTS.md, "Keeping the sim prior, after the MDP fix".
-env:
-  id: tether/MAV-StringClimb-v0
-  kwargs:
-    max_episode_steps: 150          # 30 s at 5 Hz
-agent:                              # as mav_string_climb_5hz.yaml
-  algo: td3
-  actor_hidden: [256, 256]
-  critic_hidden: [256, 256]
-  critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
-  tau: 0.005
-  gamma: 0.98
-  batch_size: 256
-  n_step: 3
+# The learner is mav_string_climb_5hz.yaml's.
+extends: mav_string_climb_5hz
 actors:
   num_actors: 1
-  envs_per_actor: 32
-  chunk_size: 128
   warmup_steps: 2000
-  noise: {kind: gaussian, sigma: 0.1}
 replay:
-  capacity: 1000000
   min_size: 2000
   samples_per_insert: 1024          # up to 4 updates per inserted row (learner.updates_per_env_step binds first)
-  samples_per_insert_buffer: 50000
   source_fractions: {sim: 0.5, real: 0.5}
 learner:
-  publish_every: 50
   updates_per_env_step: 1.0         # a mix's sim steps count, so a mix gets ~4 updates per real transition and
                                     # real-only 1; the study ran real-only at 1 and at 4 (--set ...=4)
 run:
-  seed: 0
-  max_env_steps: 5000000
-  eval_every_s: 60
   eval_episodes: 20                 # in sim (the nominal-randomised MAV); the rig's own curve is episodes.jsonl
-  checkpoint_every_s: 120
-  best_by: return
-  progress_bar: false
 rig:
   emulate: true
   time_scale: 3.0                   # 15 real transitions a second instead of 5
@@ -57,5 +32,3 @@ rig:
   emulator_mav:                     # outside RandomisationConfig's spans
     airframe: {tau_motor_s: 0.15, k_bat: 0.84, servo_omega_rad_s: 20.0}
     randomisation: {enabled: false}
-rerun:
-  mode: "off"

@@ -5,6 +5,7 @@
 # The reward is per step, so returns are 4x those at 5 Hz for the same climb: compare them only with the
 # baselines at the same rate (python -m deploy.policies.mav_baselines --hz 20 --episodes 50).
 # gamma 0.995: a 10 s horizon at 20 Hz.
+extends: mav_td3
 env:
   id: tether/MAV-StringClimb-v0
   kwargs:
@@ -12,36 +13,6 @@ env:
     config:
       control_hz: 20.0
 agent:
-  algo: td3
-  actor_hidden: [256, 256]
-  critic_hidden: [256, 256]
-  critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
-  tau: 0.005
   gamma: 0.995
-  batch_size: 256
-  n_step: 3
-actors:
-  num_actors: 2
-  envs_per_actor: 32
-  chunk_size: 128
-  warmup_steps: 5000
-  noise: {kind: gaussian, sigma: 0.1}
-replay:
-  capacity: 1000000
-  min_size: 10000
-  samples_per_insert: 64            # a quarter update per env step
-  samples_per_insert_buffer: 50000
-learner:
-  publish_every: 50
 run:
-  seed: 0
-  max_env_steps: 5000000
-  eval_every_s: 60
-  eval_episodes: 20
-  checkpoint_every_s: 120
   best_by: return
-  progress_bar: false
-rerun:
-  mode: "off"

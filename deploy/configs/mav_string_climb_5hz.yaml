@@ -1,41 +1,12 @@
 # MAV goal 1, string climb at the rig's 5 Hz (issue 7), under the default domain randomisation: the
 # learner of mav_string_climb_20hz.yaml, 30 s episodes (150 steps), gamma 0.98 (a 10 s horizon at 5 Hz).
 # Returns are per step: compare them only with the baselines at 5 Hz (mav_baselines --episodes 50).
+extends: mav_td3
 env:
   id: tether/MAV-StringClimb-v0
   kwargs:
     max_episode_steps: 150          # 30 s at 5 Hz
 agent:
-  algo: td3
-  actor_hidden: [256, 256]
-  critic_hidden: [256, 256]
-  critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
-  tau: 0.005
   gamma: 0.98
-  batch_size: 256
-  n_step: 3
-actors:
-  num_actors: 2
-  envs_per_actor: 32
-  chunk_size: 128
-  warmup_steps: 5000
-  noise: {kind: gaussian, sigma: 0.1}
-replay:
-  capacity: 1000000
-  min_size: 10000
-  samples_per_insert: 64            # a quarter update per env step
-  samples_per_insert_buffer: 50000
-learner:
-  publish_every: 50
 run:
-  seed: 0
-  max_env_steps: 5000000
-  eval_every_s: 60
-  eval_episodes: 20
-  checkpoint_every_s: 120
   best_by: return
-  progress_bar: false
-rerun:
-  mode: "off"

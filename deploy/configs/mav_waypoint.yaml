@@ -4,6 +4,7 @@
 # lowest rate at which free flight was held), nominal MAV, 20 s episodes. Fine-tune from the free-flight
 # policy, which already holds the MAV in the cone at 5 Hz:
 #   tether train --config mav_waypoint --init-from deploy/policies/MAV-FreeFlight-v0 --set actors.warmup_steps=0
+extends: mav_td3
 env:
   id: tether/MAV-Waypoint-v0
   kwargs:
@@ -11,37 +12,5 @@ env:
     max_episode_steps: 100          # 20 s at 5 Hz
     config:
       control_hz: 5.0
-agent:
-  algo: td3
-  actor_hidden: [256, 256]
-  critic_hidden: [256, 256]
-  critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
-  tau: 0.005
-  gamma: 0.99
-  batch_size: 256
-  n_step: 3
-actors:
-  num_actors: 2
-  envs_per_actor: 32
-  chunk_size: 128
-  warmup_steps: 5000
-  noise: {kind: gaussian, sigma: 0.1}
-replay:
-  capacity: 1000000
-  min_size: 10000
-  samples_per_insert: 64            # a quarter update per env step
-  samples_per_insert_buffer: 50000
-learner:
-  publish_every: 50
 run:
-  seed: 0
-  max_env_steps: 5000000
-  eval_every_s: 60
-  eval_episodes: 20
-  checkpoint_every_s: 120
   best_by: success
-  progress_bar: false
-rerun:
-  mode: "off"

@@ -1,51 +1,15 @@
 # Ship docking (issue 7): reach a berth (within 100 m of the middle of a pier slot) among generated quay
 # and pier layouts, with the goal errors, the ship's motion and the 4 range sensors observed. Reaching the
 # berth ends the episode with a bonus of 100 (the env default); contact costs 50 and ends it too.
-# 5 s control period, 120-step episodes (600 s); goal Gaussian sigma 250 m as in path planning.
+# 5 s control period, 120-step episodes (600 s); goal Gaussian sigma 250 m as in path planning. Range
+# sensors as obstacle avoidance (base/ship_obstacles.yaml): see a pier before it is too late to turn.
+extends: [ship_td3, ship_obstacles]
 env:
   id: tether/Ship-Docking-v0
   kwargs:
     max_episode_steps: 120          # 600 s at 5 s per step
-    ship:
-      control_period_s: 5.0
     goal:
       covariance_m2: [[62500.0, 0.0], [0.0, 62500.0]]
       direction_weight: 0.5
-    obstacles:
-      range_m: 1500.0               # as obstacle avoidance: see a pier before it is too late to turn
-      sigma_m: 60.0
-      contact_penalty: 50.0
-agent:
-  algo: td3
-  actor_hidden: [256, 256]
-  critic_hidden: [256, 256]
-  critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
-  tau: 0.005
-  gamma: 0.99
-  batch_size: 128
-  n_step: 3
-actors:
-  num_actors: 2
-  envs_per_actor: 16
-  chunk_size: 64
-  warmup_steps: 3000
-  noise: {kind: gaussian, sigma: 0.2}
-replay:
-  capacity: 300000
-  min_size: 5000
-  samples_per_insert: 128         # = batch_size: one update per env step
-  samples_per_insert_buffer: 20000
-learner:
-  publish_every: 50
 run:
-  seed: 0
-  max_env_steps: 1000000
-  eval_every_s: 60
-  eval_episodes: 20
-  checkpoint_every_s: 120
   best_by: success
-  progress_bar: false
-rerun:
-  mode: "off"

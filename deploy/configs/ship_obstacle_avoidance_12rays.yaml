@@ -1,68 +1,9 @@
-# Ship obstacle avoidance (issue 7): only the range sensors and the ship's own motion are observed; no
-# goal. Generated channel, pier and random-segment layouts. 5 s control period, 120-step episodes (600 s):
-# an episode is passed when the ship lives all of it without contact. The sensor penalty is narrowed
-# (sigma 60 m, thesis 100 m) and contact made dearer (50) so that a narrow channel's walls never make an
-# early crash worth more than 600 s of sensor penalties (with sigma 100 m and penalty 10 it would be).
-# Sensor range 1500 m (default 500 m): with its 10 deg rudder the ship advances ~990 m before it has
-# turned 90 deg, so a wall first seen 500 m ahead cannot be avoided (the thesis also widened its range).
-# Twelve range sensors, one every 30 deg (bow rays from the bow, stern rays from the stern, the beam rays
-# from midships). With six (the thesis' four plus a bow pair at +-45 deg) the misses were pier fields met
-# at an angle and random segments that the rays saw late, between the rays.
-env:
-  id: tether/Ship-ObstacleAvoidance-v0
-  kwargs:
-    max_episode_steps: 120          # 600 s at 5 s per step
-    ship:
-      control_period_s: 5.0
-    obstacles:
-      range_m: 1500.0
-      sensors:
-        - {name: front, x_m: 87.5, y_m: 0, angle_deg: 0.0}
-        - {name: front_r30, x_m: 87.5, y_m: 0, angle_deg: 30.0}
-        - {name: front_l30, x_m: 87.5, y_m: 0, angle_deg: -30.0}
-        - {name: front_r60, x_m: 87.5, y_m: 0, angle_deg: 60.0}
-        - {name: front_l60, x_m: 87.5, y_m: 0, angle_deg: -60.0}
-        - {name: right, x_m: 0, y_m: 12.7, angle_deg: 90.0}
-        - {name: left, x_m: 0, y_m: -12.7, angle_deg: -90.0}
-        - {name: back_r120, x_m: -87.5, y_m: 0, angle_deg: 120.0}
-        - {name: back_l120, x_m: -87.5, y_m: 0, angle_deg: -120.0}
-        - {name: back_r150, x_m: -87.5, y_m: 0, angle_deg: 150.0}
-        - {name: back_l150, x_m: -87.5, y_m: 0, angle_deg: -150.0}
-        - {name: back, x_m: -87.5, y_m: 0, angle_deg: 180.0}
-      sigma_m: 60.0
-      contact_penalty: 50.0
+# Ship obstacle avoidance (ship_obstacle_avoidance.yaml) with twelve range sensors, one every 30 deg
+# (base/ship_12rays.yaml). With six (the thesis' four plus a bow pair at +-45 deg) the misses were pier
+# fields met at an angle and random segments that the rays saw late, between the rays.
+extends: [ship_obstacle_avoidance, ship_12rays]
 eval_scenarios: deploy/policies/scenarios/ship_layouts_val100.json   # picks best/ (validation, seed 123)
-agent:
-  algo: td3
-  actor_hidden: [256, 256]
-  critic_hidden: [256, 256]
-  critic_action_layer: 0
-  actor_lr: 3.0e-4
-  critic_lr: 3.0e-4
-  tau: 0.005
-  gamma: 0.99
-  batch_size: 128
-  n_step: 3
-actors:
-  num_actors: 2
-  envs_per_actor: 16
-  chunk_size: 64
-  warmup_steps: 3000
-  noise: {kind: gaussian, sigma: 0.2}
-replay:
-  capacity: 300000
-  min_size: 5000
-  samples_per_insert: 128         # = batch_size: one update per env step
-  samples_per_insert_buffer: 20000
-learner:
-  publish_every: 50
 run:
-  seed: 0
   max_env_steps: 2000000
   eval_every_s: 120
   eval_episodes: 20             # unused: eval_scenarios flies the 100 validation layouts
-  checkpoint_every_s: 120
-  best_by: survival
-  progress_bar: false
-rerun:
-  mode: "off"
