@@ -9,14 +9,14 @@ import torch
 from numpy.typing import NDArray
 
 from learner.batch import PolicyWeights
-from learner.networks import Actor
+from learner.networks import PolicyNet
 
 
 class LocalPolicy:
     """Deterministic ``mu(s)`` in ``[-1, 1]`` on numpy arrays; ``version`` says which weights it holds."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int]) -> None:
-        self.net = Actor(obs_dim, act_dim, hidden)
+        self.net = PolicyNet(obs_dim, act_dim, hidden)
         self.net.eval()
         self.version = 0
 

@@ -17,7 +17,7 @@ from torch import nn
 
 from learner.batch import PolicyWeights, SampleBatch
 from learner.config import AgentConfig
-from learner.networks import Actor, Critic
+from learner.networks import PolicyNet, QNet
 
 
 @dataclass(frozen=True)
@@ -64,9 +64,9 @@ class DDPGLearner:
         weights = [1.0] if reward_weights is None else list(reward_weights)
         self.reward_weights = torch.tensor(weights, dtype=torch.float32, device=self.device)
         n_critics = 2 if cfg.algo == "td3" else 1
-        self.actor = Actor(obs_dim, act_dim, cfg.actor_hidden).to(self.device)
+        self.actor = PolicyNet(obs_dim, act_dim, cfg.actor_hidden).to(self.device)
         self.critics = nn.ModuleList(
-            Critic(obs_dim, act_dim, cfg.critic_hidden, cfg.critic_action_layer, heads=len(weights))
+            QNet(obs_dim, act_dim, cfg.critic_hidden, cfg.critic_action_layer, heads=len(weights))
             for _ in range(n_critics)
         ).to(self.device)
         self.actor_target = copy.deepcopy(self.actor)  # hard copy at start

@@ -1,4 +1,4 @@
-"""Actor and critic MLPs, shaped per task as the reference documents give them."""
+"""The policy (actor) and Q (critic) MLPs, shaped per task as the reference documents give them."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ def _mlp(sizes: Sequence[int]) -> list[nn.Module]:
     return layers
 
 
-class Actor(nn.Module):
+class PolicyNet(nn.Module):
     """Deterministic policy ``mu(s)``: ReLU hidden layers, ``tanh`` output in ``[-1, 1]``."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int]) -> None:
@@ -27,7 +27,7 @@ class Actor(nn.Module):
         return self.net(obs)
 
 
-class Critic(nn.Module):
+class QNet(nn.Module):
     """``Q(s, a)`` with ``heads`` outputs (one per reward objective); the action enters at ``action_layer``.
 
     ``action_layer=0`` concatenates state and action at the input (the MAV report); ``action_layer=1``
