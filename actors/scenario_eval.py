@@ -11,6 +11,7 @@ from actors.loop import to_env_action
 from actors.policy import LocalPolicy
 from envs.factory import make_vector_env
 from envs.ship.scenarios import Scenario
+from envs.ship.state_layout import POSITION
 
 
 @dataclass(frozen=True)
@@ -56,7 +57,7 @@ def run_scenarios(
     alive, contact, ended = np.ones(n, bool), np.zeros(n, bool), np.zeros(n, bool)
     min_d, final_d, returns = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
     reached = np.full(n, np.nan)
-    paths = [[task.x[i, 3:5].copy()] for i in range(n)]
+    paths = [[task.x[i, POSITION].copy()] for i in range(n)]
     for step in range(1, int(limits.max()) + 1):
         obs, reward, terminated, truncated, info = env.step(to_env_action(policy.act(obs), low, high))
         returns += np.where(alive, reward, 0.0)
@@ -68,7 +69,7 @@ def run_scenarios(
         reached = np.where(alive & np.isnan(reached) & (d < radius), step * period, reached)
         contact |= alive & np.asarray(info.get("contact", np.zeros(n, bool)))
         for i in np.flatnonzero(alive & ~terminated):
-            paths[i].append(task.x[i, 3:5].copy())
+            paths[i].append(task.x[i, POSITION].copy())
         alive &= ~terminated & (step < limits)
         if not alive.any():
             break

@@ -16,6 +16,7 @@ from actors.rerun_log import draw
 from actors.rerun_log.painter import LINE, THIN, ScenePainter, StepView, Trails, info_row, name_series
 from envs.ship import container
 from envs.ship.geometry import body_to_world, hull_outline
+from envs.ship.state_layout import HEADING, POSITION, RUDDER, SHAFT
 from envs.ship.tasks import ShipTask
 
 Array = NDArray[np.float64]
@@ -81,11 +82,11 @@ class ShipPainter(ScenePainter):
 
     def _scene(self, rec: rr.RecordingStream, path: str, k: int, view: StepView) -> None:
         x = self.task.x[k]
-        pos, psi = x[None, 3:5], x[None, 5]
+        pos, psi = x[None, POSITION], x[None, HEADING]
         hull = body_to_world(pos, psi, self.outline)[0]
         hull = np.vstack([hull, hull[:1]])
         rec.log(f"{path}/ship/hull", rr.LineStrips2D([to_view(hull)], radii=LINE, colors=[200, 40, 40]))
-        rec.log(f"{path}/ship/path", rr.LineStrips2D([to_view(self.trails.add(k, x[3:5]))], radii=THIN))
+        rec.log(f"{path}/ship/path", rr.LineStrips2D([to_view(self.trails.add(k, x[POSITION]))], radii=THIN))
         if len(self.sensors):
             origin = body_to_world(pos, psi, self.sensor_body)[0]
             angle = psi[0] + self.sensor_angle
@@ -101,5 +102,5 @@ class ShipPainter(ScenePainter):
                 ),
             )
         command_deg = float(np.degrees(view.action[k, 0] * container.DELTA_MAX))
-        rec.log(f"{path}/series/rudder_deg", rr.Scalars([command_deg, float(np.degrees(x[8]))]))
-        rec.log(f"{path}/series/shaft_rpm", rr.Scalars(float(x[9])))
+        rec.log(f"{path}/series/rudder_deg", rr.Scalars([command_deg, float(np.degrees(x[RUDDER]))]))
+        rec.log(f"{path}/series/shaft_rpm", rr.Scalars(float(x[SHAFT])))

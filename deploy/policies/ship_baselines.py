@@ -23,6 +23,7 @@ from deploy.config_loader import load_config
 from deploy.evaluate_checkpoint import load_policy
 from envs.factory import make_vector_env
 from envs.ship.scenarios import Scenario, load_scenarios
+from envs.ship.state_layout import PSI_ERR_OBS
 
 OPENING_RUDDERS = (-1.0, -0.5, 0.5, 1.0)
 OPENING_SECONDS = (30.0, 60.0, 120.0, 240.0, 600.0)
@@ -40,14 +41,14 @@ class HoldRudder:
 
 
 class SteerToTarget:
-    """Rudder proportional to the heading error to the target (``psi_err``, obs column 3), saturated."""
+    """Rudder proportional to the heading error to the target (obs column ``PSI_ERR_OBS``), saturated."""
 
     def __init__(self, gain: float = 4.0) -> None:
         self.gain = gain
 
     def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
         """One action per observation row (the goal tasks' observation layout)."""
-        return np.clip(self.gain * np.asarray(obs)[:, 3:4], -1.0, 1.0).astype(np.float32)
+        return np.clip(self.gain * np.asarray(obs)[:, PSI_ERR_OBS, None], -1.0, 1.0).astype(np.float32)
 
 
 class RudderThenPolicy:

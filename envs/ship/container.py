@@ -3,7 +3,8 @@
 The port follows the executable code of ``container.m`` since the 2022-07-27 bug fix (``uP = u*(...)``),
 in the same operation order. State ``x = [u v r x y psi p phi delta n]`` (m/s, m/s, rad/s, m, m, rad,
 rad/s, rad, rad, rpm), input ``ui = [delta_c, n_c]`` (rad, rpm). Constants and equations are documented
-in ``container_ship.md`` (sections 2 and 3); the names below are the ones used there.
+in ``container_ship.md`` (sections 2 and 3); the names below are the ones used there. The state's
+named indices are in :mod:`envs.ship.state_layout`.
 """
 
 from __future__ import annotations
@@ -14,10 +15,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs.integrate import INTEGRATORS
+from envs.ship.state_layout import STATE_DIM
 
 Array = NDArray[np.float64]
 
-STATE_NAMES = ("u", "v", "r", "x", "y", "psi", "p", "phi", "delta", "n")
 L = 175.0  # length between perpendiculars (m)
 B = 25.40  # beam (m), not used by the model, used for the hull outline of the tasks
 DELTA_MAX = 10.0 * np.pi / 180.0  # rudder command saturation (rad)
@@ -59,7 +60,7 @@ def _check(x: Array, ui: Array) -> tuple[Array, Array]:
     """Return ``x`` and ``ui`` as ``(N, 10)`` and ``(N, 2)`` float arrays, or raise ``ValueError``."""
     x2 = np.atleast_2d(np.asarray(x, dtype=np.float64))
     u2 = np.atleast_2d(np.asarray(ui, dtype=np.float64))
-    if x2.ndim != 2 or x2.shape[1] != 10:
+    if x2.ndim != 2 or x2.shape[1] != STATE_DIM:
         raise ValueError(f"x must have shape (10,) or (N, 10), got {np.shape(x)}")
     if u2.shape != (x2.shape[0], 2):
         raise ValueError(f"ui must have shape (2,) or ({x2.shape[0]}, 2), got {np.shape(ui)}")

@@ -18,6 +18,19 @@ from envs.ship.config import ShipTaskConfig
 from envs.ship.geometry import body_to_world, hull_clearance, hull_outline, ray_distances
 from envs.ship.layouts import generate
 from envs.ship.scenarios import Scenario
+from envs.ship.state_layout import (
+    GOAL_OBS_NAMES,
+    HEADING,
+    MOTION_OBS_NAMES,
+    POSE,
+    POSITION,
+    ROLL,
+    RUDDER,
+    SHAFT,
+    SURGE,
+    SWAY,
+    YAW_RATE,
+)
 
 Array = NDArray[np.float64]
 OBS_BOUND = 100.0  # observation box; values are normalised, so this is never reached in practice
@@ -45,8 +58,9 @@ class ShipTask:
         obs_names: list[str] = []
         if self._goal is not None:
             names += ["goal", "direction"]
-            obs_names += ["x_err", "y_err", "d_dot", "psi_err"]
-        obs_names += ["u", "v", "r", "rudder"] + (["shaft"] if self._ship.control_shaft else [])
+            obs_names += GOAL_OBS_NAMES
+        obs_names += MOTION_OBS_NAMES
+        obs_names += ["shaft"] if self._ship.control_shaft else []
         if self._obstacles is not None:
             names += ["obstacle", "contact"]
             obs_names += [f"sensor_{s.name}" for s in self._obstacles.sensors]
@@ -117,8 +131,8 @@ class ShipTask:
         """Start ``idx`` at ``pose`` (x, y, psi), straight at ``speed`` with the matching shaft speed."""
         lo = self._ship.shaft_range_rpm[0]
         self.x[idx] = 0.0
-        self.x[idx, 0], self.x[idx, 3:6] = speed, pose
-        self.x[idx, 9] = np.clip(speed / _MPS_PER_RPM, lo, model.N_MAX_RPM)
+        self.x[idx, SURGE], self.x[idx, POSE] = speed, pose
+        self.x[idx, SHAFT] = np.clip(speed / _MPS_PER_RPM, lo, model.N_MAX_RPM)
 
     def _set_segments(self, idx: NDArray[np.intp], segments: Array, valid: NDArray[np.bool_]) -> None:
         """Give rows ``idx`` these segments, widening the padded arrays when needed."""
@@ -173,11 +187,13 @@ class ShipTask:
                 self.readings < o.range_m, -np.exp(-0.5 * (self.readings / o.sigma_m) ** 2), 0.0
             )
             info.update({f"reward_obstacle_{s.name}": per_sensor[:, i] for i, s in enumerate(o.sensors)})
-            clearance = hull_clearance(self.x[:, 3:5], self.x[:, 5], self._outline, self.segments, self.valid)
+            clearance = hull_clearance(
+                self.x[:, POSITION], self.x[:, HEADING], self._outline, self.segments, self.valid
+            )
             info["clearance_m"], info["contact"] = clearance, clearance < o.contact_margin_m
             terms["obstacle"] = per_sensor.sum(axis=1)
             terms["contact"] = -o.contact_penalty * info["contact"]
-        info["out_of_map"] = np.any(np.abs(self.x[:, 3:5]) > self._ship.map_half_size_m, axis=1)
+        info["out_of_map"] = np.any(np.abs(self.x[:, POSITION]) > self._ship.map_half_size_m, axis=1)
         terms["leave_map"] = -self._ship.leave_map_penalty * info["out_of_map"]
         return terms, info
 
@@ -185,21 +201,21 @@ class ShipTask:
     def _goal_errors(self) -> tuple[Array, Array, Array, Array]:
         """Position error (N, 2), distance, its rate of change d-dot (m/s) and heading error (rad)."""
         x = self.x
-        err = self.target - x[:, 3:5]
+        err = self.target - x[:, POSITION]
         dist = np.hypot(err[:, 0], err[:, 1])
-        cos_psi, sin_psi, cos_phi = np.cos(x[:, 5]), np.sin(x[:, 5]), np.cos(x[:, 7])
-        north = cos_psi * x[:, 0] - sin_psi * cos_phi * x[:, 1]
-        east = sin_psi * x[:, 0] + cos_psi * cos_phi * x[:, 1]
+        cos_psi, sin_psi, cos_phi = np.cos(x[:, HEADING]), np.sin(x[:, HEADING]), np.cos(x[:, ROLL])
+        north = cos_psi * x[:, SURGE] - sin_psi * cos_phi * x[:, SWAY]
+        east = sin_psi * x[:, SURGE] + cos_psi * cos_phi * x[:, SWAY]
         d_dot = -(err[:, 0] * north + err[:, 1] * east) / np.maximum(dist, 1e-9)
-        psi_err = wrap_angle(np.arctan2(err[:, 1], err[:, 0]) - x[:, 5])
+        psi_err = wrap_angle(np.arctan2(err[:, 1], err[:, 0]) - x[:, HEADING])
         return err, dist, d_dot, psi_err
 
     def _sense(self) -> None:
         """Update the range-sensor readings (m) of every ship."""
         if self._obstacles is None:
             return
-        origin = body_to_world(self.x[:, 3:5], self.x[:, 5], self._sensor_body)
-        angle = self.x[:, 5, None] + self._sensor_angle[None, :]
+        origin = body_to_world(self.x[:, POSITION], self.x[:, HEADING], self._sensor_body)
+        angle = self.x[:, HEADING, None] + self._sensor_angle[None, :]
         self.readings = ray_distances(origin, angle, self.segments, self.valid, self._obstacles.range_m)
 
     def observe(self) -> NDArray[np.float32]:
@@ -215,12 +231,12 @@ class ShipTask:
             ]
         parts.append(
             np.stack(
-                [x[:, 0] / ship.speed_scale_mps, x[:, 1] / ship.speed_scale_mps,
-                 x[:, 2] * model.L / ship.speed_scale_mps, x[:, 8] / model.DELTA_MAX], -1
+                [x[:, SURGE] / ship.speed_scale_mps, x[:, SWAY] / ship.speed_scale_mps,
+                 x[:, YAW_RATE] * model.L / ship.speed_scale_mps, x[:, RUDDER] / model.DELTA_MAX], -1
             )
         )  # fmt: skip
         if ship.control_shaft:
-            parts.append(x[:, 9:10] / model.N_MAX_RPM)
+            parts.append(x[:, SHAFT, None] / model.N_MAX_RPM)
         if self._obstacles is not None:
             parts.append(self.readings / self._obstacles.range_m)
         return np.clip(np.concatenate(parts, axis=1), -OBS_BOUND, OBS_BOUND).astype(np.float32)

@@ -13,6 +13,7 @@ from pydantic import ValidationError
 import envs  # noqa: F401  (registers tether/*)
 from envs.ship import DEFAULTS, make_task
 from envs.ship.scenarios import suite
+from envs.ship.state_layout import HEADING, POSITION, SHAFT
 
 IDS = sorted(DEFAULTS)
 PATH, OBSTACLE, DOCKING = (
@@ -109,8 +110,8 @@ def test_seed_scenario_observation_and_rewards() -> None:
 def test_random_starts_cover_all_headings_and_targets_all_bearings() -> None:
     task = make_task(PATH, 2048)
     task.reset(np.ones(2048, bool), np.random.default_rng(0))
-    psi = task.x[:, 5]
-    err = task.target - task.x[:, 3:5]
+    psi = task.x[:, HEADING]
+    err = task.target - task.x[:, POSITION]
     assert np.histogram(psi, bins=8, range=(-np.pi, np.pi))[0].min() > 150
     assert np.histogram(np.arctan2(err[:, 1], err[:, 0]), bins=8, range=(-np.pi, np.pi))[0].min() > 150
     assert np.hypot(*err.T).min() >= 500 and np.hypot(*err.T).max() <= 3000
@@ -161,7 +162,7 @@ def test_shaft_control_adds_an_action() -> None:
     env.reset(seed=0, options={"scenario": suite("ship-seed")[1]})
     for _ in range(30):
         obs, *_ = env.step(np.array([0.0, -1.0]))
-    n_rpm = env.unwrapped.task.x[0, 9]
+    n_rpm = env.unwrapped.task.x[0, SHAFT]
     assert 20.0 < n_rpm < 40.0 and obs[env.unwrapped.task.observation_names.index("shaft")] == pytest.approx(
         n_rpm / 160, rel=1e-6
     )
