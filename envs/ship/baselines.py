@@ -10,6 +10,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from envs.ship.state_layout import PSI_ERR_OBS
+
 
 class Policy(Protocol):
     """Anything that maps a batch of observations to a batch of actions."""
@@ -29,14 +31,14 @@ class HoldRudder:
 
 
 class SteerToTarget:
-    """Rudder proportional to the heading error to the target (``psi_err``, obs column 3), saturated."""
+    """Rudder proportional to the heading error to the target (obs column ``PSI_ERR_OBS``), saturated."""
 
     def __init__(self, gain: float = 4.0) -> None:
         self.gain = gain
 
     def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
         """One action per observation row (the goal tasks' observation layout)."""
-        return np.clip(self.gain * np.asarray(obs)[:, 3:4], -1.0, 1.0).astype(np.float32)
+        return np.clip(self.gain * np.asarray(obs)[:, PSI_ERR_OBS, None], -1.0, 1.0).astype(np.float32)
 
 
 class RudderThenPolicy:
