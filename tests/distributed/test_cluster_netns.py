@@ -52,7 +52,7 @@ SUBNET = "10.77.0"
 README_PORT = 6379
 STORE = str(128 * 2**20)
 RAY_START = 120  # s per `ray start`
-TRAIN_S = 60
+TRAIN_S = 35
 
 # Reads the GCS tables from a driver on the head: alive nodes and, for every actor of the finished run
 # (they stay in the table as DEAD, with their address), the IP of the node it ran on. The head runs

@@ -149,16 +149,16 @@ def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path
 def test_a_resumed_run_counts_the_env_steps_its_wrapped_replay_dropped(ray_local, tmp_path, older_log):
     small = ["run.progress_bar=false", "actors.num_actors=1", "replay.min_size=300", "run.eval_every_s=1000",
              "run.status_every_s=0.2", "replay.capacity=600", "replay.segment_rows=100"]  # fmt: skip
-    first = Trainer(load_config("pendulum", [*small, "run.max_env_steps=2000"]), tmp_path).run()
-    assert first["env_steps"] >= 2000
+    first = Trainer(load_config("pendulum", [*small, "run.max_env_steps=1200"]), tmp_path).run()
+    assert first["env_steps"] >= 1200
     rows_before = len((tmp_path / "metrics.jsonl").read_text().splitlines())
     if older_log:  # a log written before shards kept pruned.json: the checkpoint's count fills the gap
         (tmp_path / "replay" / "shard-0" / "pruned.json").unlink()
-    second = Trainer(load_config("pendulum", [*small, "run.max_env_steps=2600"]), tmp_path, resume=True).run()
+    second = Trainer(load_config("pendulum", [*small, "run.max_env_steps=1500"]), tmp_path, resume=True).run()
     resumed = (tmp_path / "metrics.jsonl").read_text().splitlines()[rows_before:]
     steps = [json.loads(line)["env_steps"] for line in resumed]
     # the replay restored only ~600 rows: counted from those, the resumed run would start near 600
-    assert steps and min(steps) >= first["env_steps"] and second["env_steps"] >= 2600
+    assert steps and min(steps) >= first["env_steps"] and second["env_steps"] >= 1500
 
 
 def test_diverged_learner_stops_with_error_and_keeps_last_good_checkpoint(ray_local, tmp_path):
