@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actors.loop import to_env_action
 from actors.policy import LocalPolicy
+from actors.rollout import Rollout, noise_free, space_box
 from envs.factory import make_vector_env
 
 
@@ -46,20 +46,20 @@ def evaluate(
     """Run ``episodes`` noise-free episodes (one per parallel env) and report their outcomes."""
     env = make_vector_env(env_id, episodes, **(env_kwargs or {}))
     try:
-        low, high = env.single_action_space.low, env.single_action_space.high
-        obs, _ = env.reset(seed=seed)
+        rollout = Rollout(env, noise_free(policy), space_box(env))
+        rollout.reset(seed=seed)
         returns = np.zeros(episodes)
         running = np.ones(episodes, bool)
         survived = np.zeros(episodes, bool)
         success: np.ndarray | None = None
         while running.any():
-            obs, reward, terminated, truncated, info = env.step(to_env_action(policy.act(obs), low, high))
-            returns += np.where(running, reward, 0.0)
-            if "success" in info:
-                hit = running & np.asarray(info["success"], bool)
+            s = rollout.step()
+            returns += np.where(running, s.reward, 0.0)
+            if "success" in s.info:
+                hit = running & np.asarray(s.info["success"], bool)
                 success = hit if success is None else success | hit
-            survived |= running & truncated & ~terminated
-            running &= ~(terminated | truncated)
+            survived |= running & s.truncated & ~s.terminated
+            running &= ~s.done
         return EvalResult(returns.tolist(), None if success is None else success.tolist(), survived.tolist())
     finally:
         env.close()

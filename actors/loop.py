@@ -1,4 +1,4 @@
-"""The acting loop: ``obs -> policy + noise -> env.step -> transitions -> chunks`` for ``N`` envs at once."""
+"""The acting loop: the shared rollout with policy + noise -> transitions -> chunks, ``N`` envs at once."""
 
 from __future__ import annotations
 
@@ -11,22 +11,8 @@ from numpy.typing import NDArray
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
+from actors.rollout import Rollout
 from learner.batch import TransitionBatch
-
-
-def to_env_action(a: NDArray[np.floating], low: NDArray[np.floating], high: NDArray[np.floating]) -> NDArray:
-    """Map a normalised action in ``[-1, 1]`` onto the env's ``[low, high]`` box."""
-    return low + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * (high - low)
-
-
-def real_next_obs(next_obs: NDArray[np.floating], info: dict) -> NDArray[np.floating]:
-    """The true ``s'`` of every env: the final observation where an episode just ended (same-step reset)."""
-    if "_final_obs" not in info:
-        return next_obs
-    out = np.array(next_obs, copy=True)
-    mask = info["_final_obs"]
-    out[mask] = np.stack(info["final_obs"][mask])
-    return out
 
 
 class ActingLoop:
@@ -60,41 +46,39 @@ class ActingLoop:
         self.reward_vector = reward_vector  # store info["reward_vector"] (one reward per objective)
         space = env.single_action_space
         self.low, self.high = space.low.astype(np.float64), space.high.astype(np.float64)
+        self.rollout = Rollout(env, self._choose, (self.low, self.high))
         self.env_steps = 0
-        self.obs: NDArray[np.floating] | None = None
 
     def reset(self, seed: int | None = None) -> list[TransitionBatch]:
         """Start fresh episodes in every env; returns the transitions the cut episodes still held
         (:meth:`TransitionChunker.cut_episodes`: truncated windows, none spanning the reset)."""
         pending = self.chunker.cut_episodes()
-        self.obs, _ = self.env.reset(seed=seed)
+        self.rollout.reset(seed=seed)
         self.noise.reset(np.ones(self.env.num_envs, bool))
         return pending
 
     def step(self) -> list[TransitionBatch]:
         """One step of every env; returns the chunks that became full."""
-        if self.obs is None:
+        if self.rollout.obs is None:
             self.reset()
-        n = self.env.num_envs
-        if self.env_steps < self.warmup_steps:
-            action = self.rng.uniform(-1.0, 1.0, (n, len(self.low)))
-        else:
-            action = np.clip(self.policy.act(self.obs) + self.noise.sample(), -1.0, 1.0)
-        env_action = to_env_action(action, self.low, self.high)
-        next_obs, reward, terminated, truncated, info = self.env.step(env_action)
+        s = self.rollout.step()
         if self.logger is not None:
-            self.logger(self.obs, env_action, reward, terminated, truncated, info, self.policy.version)
-        done = terminated | truncated
+            self.logger(s.obs, s.env_action, s.reward, s.terminated, s.truncated, s.info, self.policy.version)
         batches = self.chunker.add(
-            self.obs,
-            action,
-            info["reward_vector"] if self.reward_vector else reward,
-            real_next_obs(next_obs, info),
-            terminated,
-            truncated,
+            s.obs,
+            s.action,
+            s.info["reward_vector"] if self.reward_vector else s.reward,
+            s.next_obs,
+            s.terminated,
+            s.truncated,
             self.policy.version,
         )
-        self.noise.reset(done)
-        self.obs = next_obs
-        self.env_steps += n
+        self.noise.reset(s.done)
+        self.env_steps += self.env.num_envs
         return batches
+
+    def _choose(self, obs: NDArray[np.floating], info: dict) -> NDArray[np.floating]:
+        """Uniform random actions during warm-up, then the policy plus exploration noise."""
+        if self.env_steps < self.warmup_steps:
+            return self.rng.uniform(-1.0, 1.0, (self.env.num_envs, len(self.low)))
+        return self.policy.act(obs) + self.noise.sample()

@@ -7,8 +7,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from actors.evaluate import EvalResult
-from actors.loop import to_env_action
 from actors.policy import LocalPolicy
+from actors.rollout import Rollout, noise_free, space_box
 from envs.factory import make_vector_env
 from envs.ship.scenarios import Scenario
 
@@ -50,18 +50,19 @@ def run_scenarios(
     task = env.task
     goal = task.config.goal
     radius = np.inf if goal is None else goal.success_radius_m
-    low, high = env.single_action_space.low, env.single_action_space.high
-    obs, _ = env.reset(seed=0, options={"scenario": scenarios})
+    rollout = Rollout(env, noise_free(policy), space_box(env))
+    rollout.reset(seed=0, options={"scenario": scenarios})
     n = len(scenarios)
     alive, contact, ended = np.ones(n, bool), np.zeros(n, bool), np.zeros(n, bool)
     min_d, final_d, returns = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
     reached = np.full(n, np.nan)
     paths = [[task.x[i, 3:5].copy()] for i in range(n)]
     for step in range(1, int(limits.max()) + 1):
-        obs, reward, terminated, truncated, info = env.step(to_env_action(policy.act(obs), low, high))
-        returns += np.where(alive, reward, 0.0)
-        ended |= alive & terminated
-        terminated = terminated | truncated  # either way that copy's scenario is over
+        s = rollout.step()
+        info = s.info
+        returns += np.where(alive, s.reward, 0.0)
+        ended |= alive & s.terminated
+        terminated = s.done  # either way that copy's scenario is over
         d = np.asarray(info.get("distance_m", np.full(n, np.inf)))
         min_d = np.where(alive, np.minimum(min_d, d), min_d)
         final_d = np.where(alive, d, final_d)

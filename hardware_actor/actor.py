@@ -21,6 +21,7 @@ import numpy as np
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise
 from actors.policy import LocalPolicy
+from actors.rollout import BatchOfOne, Rollout
 from hardware_actor.rig_env import RigEnv, RigStopped
 from hardware_actor.spool import SpoolSender, TransitionSpool
 from learner.batch import PolicyWeights, TransitionBatch
@@ -62,27 +63,24 @@ def fly_episode(
     env: RigEnv, act: Act, chunker: TransitionChunker, store: Callable[[list[TransitionBatch]], None],
     version: int, logger: StepLogger | None = None,
 ) -> EpisodeReport:  # fmt: skip
-    """Fly one episode of ``env`` with ``act``; every batch the chunker completes goes to ``store``; every
-    step goes to ``logger`` (which never raises) after the transition is stored."""
-    obs, info = env.reset()
+    """Fly one episode of ``env`` with ``act`` (the shared :class:`~actors.rollout.Rollout` on the rig as a
+    batch of one; the rig takes the normalised action); every batch the chunker completes goes to
+    ``store``; every step goes to ``logger`` (which never raises) after the transition is stored."""
+    rollout = Rollout(BatchOfOne(env), lambda obs, info: np.asarray(act(obs[0], info["obs_raw"]))[None], None)
+    rollout.reset()
     steps, total, max_overrun = 0, 0.0, 0.0
     terminated = truncated = False
     while not (terminated or truncated):
-        action = np.clip(act(obs, info["obs_raw"]), -1.0, 1.0)
-        next_obs, reward, terminated, truncated, info = env.step(action)
-        store(
-            chunker.add(
-                obs[None], action[None], np.array([reward]), next_obs[None],
-                np.array([terminated]), np.array([truncated]), version,
-            )
-        )  # fmt: skip
+        s = rollout.step()
+        store(chunker.add(s.obs, s.action, s.reward, s.next_obs, s.terminated, s.truncated, version))
+        reward, terminated, truncated = float(s.reward[0]), bool(s.terminated[0]), bool(s.truncated[0])
         if logger is not None:
-            logger.log_single(obs, action, reward, terminated, truncated, info, version)
-        obs, steps, total = next_obs, steps + 1, total + reward
-        max_overrun = max(max_overrun, info["overrun_s"])
+            logger.log_single(s.obs[0], s.action[0], reward, terminated, truncated, s.info, version)
+        steps, total = steps + 1, total + reward
+        max_overrun = max(max_overrun, s.info["overrun_s"])
     ended_at = time.time()
     store(chunker.flush())
-    return EpisodeReport(steps, total, terminated, info.get("safety"), max_overrun, version, ended_at)
+    return EpisodeReport(steps, total, terminated, s.info.get("safety"), max_overrun, version, ended_at)
 
 
 def fly_to_spool(

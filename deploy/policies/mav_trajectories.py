@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from actors.loop import to_env_action
 from actors.policy import LocalPolicy
+from actors.rollout import Rollout, noise_free, space_box
 from deploy.evaluate_checkpoint import load_policy
 from envs.factory import make_vector_env
 
@@ -35,15 +35,15 @@ def record(env_id: str, env_kwargs: dict, policy: LocalPolicy, *, episodes: int,
     env = make_vector_env(env_id, episodes, **env_kwargs)
     try:
         task = env.unwrapped.task
-        obs, _ = env.reset(seed=seed)
-        low, high = env.single_action_space.low, env.single_action_space.high
+        rollout = Rollout(env, noise_free(policy), space_box(env))
+        rollout.reset(seed=seed)
         running, rows = np.ones(episodes, bool), []
         while running.any():
-            obs, _, terminated, truncated, info = env.step(to_env_action(policy.act(obs), low, high))
-            p = info["obs_raw"][:, :3].astype(np.float64)
+            s = rollout.step()
+            p = s.info["obs_raw"][:, :3].astype(np.float64)
             p[~running] = np.nan
             rows.append(p)
-            running &= ~(terminated | truncated)
+            running &= ~s.done
     finally:
         env.close()
     goal = task.goal
