@@ -59,15 +59,14 @@ def run_scenarios(
     paths = [[task.x[i, 3:5].copy()] for i in range(n)]
     for step in range(1, int(limits.max()) + 1):
         s = rollout.step()
-        info = s.info
         returns += np.where(alive, s.reward, 0.0)
         ended |= alive & s.terminated
         terminated = s.done  # either way that copy's scenario is over
-        d = np.asarray(info.get("distance_m", np.full(n, np.inf)))
+        d = np.asarray(s.info.get("distance_m", np.full(n, np.inf)))
         min_d = np.where(alive, np.minimum(min_d, d), min_d)
         final_d = np.where(alive, d, final_d)
         reached = np.where(alive & np.isnan(reached) & (d < radius), step * period, reached)
-        contact |= alive & np.asarray(info.get("contact", np.zeros(n, bool)))
+        contact |= alive & np.asarray(s.info.get("contact", np.zeros(n, bool)))
         for i in np.flatnonzero(alive & ~terminated):
             paths[i].append(task.x[i, 3:5].copy())
         alive &= ~terminated & (step < limits)
