@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 
 Source = Literal["sim", "real", "demo"]
 SOURCES: tuple[Source, ...] = ("sim", "real", "demo")
+SCALAR_FIELDS = ("source", "actor_id")  # one per batch; every other TransitionBatch field is one per row
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,7 @@ class TransitionBatch:
 
     def arrays(self) -> dict[str, NDArray[np.generic]]:
         """The per-transition arrays by field name (everything but ``source`` and ``actor_id``)."""
-        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("source", "actor_id")}
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in SCALAR_FIELDS}
 
     @staticmethod
     def concat(batches: list[TransitionBatch]) -> TransitionBatch:

@@ -23,15 +23,14 @@ from typing import Any
 import msgpack
 import numpy as np
 
-from learner.batch import SOURCES, TransitionBatch
+from learner.batch import SCALAR_FIELDS, SOURCES, TransitionBatch
 
 MAGIC = b"TRB1"
 LEGACY_SPOOL_MAGIC = b"TSP1"
 HEADER = struct.Struct("<4sII")
 MAX_PAYLOAD = 256 * 1024 * 1024
-_SCALAR_FIELDS = ("source", "actor_id")
-ARRAY_FIELDS = frozenset(f.name for f in fields(TransitionBatch)) - set(_SCALAR_FIELDS)
-_RESERVED = frozenset((*_SCALAR_FIELDS, "arrays"))
+ARRAY_FIELDS = frozenset(f.name for f in fields(TransitionBatch)) - set(SCALAR_FIELDS)
+_RESERVED = frozenset((*SCALAR_FIELDS, "arrays"))
 _ALLOWED_KINDS = frozenset("biuf")
 _ANY_MAGIC = re.compile(re.escape(MAGIC) + b"|" + re.escape(LEGACY_SPOOL_MAGIC))
 
