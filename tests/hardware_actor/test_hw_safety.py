@@ -235,3 +235,16 @@ def test_motor_channels_follow_the_envelope_and_servos_may_reverse() -> None:
     layer.filter(up, hanging(), 0.0, DT)
     verdict = layer.filter(down, hanging(), 0.0, DT)
     assert verdict.ppm == (1300, 1100, 1500, 1500)  # channel 0 holds; channel 1 (not a motor) and servos go
+
+
+@pytest.mark.parametrize("half_angle_deg", [30.0, 45.0, 60.0])
+def test_a_point_exactly_on_an_off_centre_cone_is_a_breach(half_angle_deg: float) -> None:
+    """``r == depth * tan(half_angle) - margin`` to the last bit is outside (the code's ``<``), one ulp
+    inward is inside; the apex is off the origin (in y and z) so a swapped coordinate shows."""
+    cone, margin = Cone((0.0, -0.25, 1.5), math.radians(half_angle_deg)), 0.05
+    edge = 1.0 * math.tan(cone.half_angle) - margin  # 1 m below the apex: depth 1.5 - 0.5, exactly
+    assert cone.violated(np.array([edge, -0.25, 0.5]), margin)
+    assert not cone.violated(np.array([np.nextafter(edge, 0.0), -0.25, 0.5]), margin)
+    assert cone.violated(np.array([0.0, -0.25, 1.5]), 0.0)  # the apex itself: no depth, no room
+    assert cone.violated(np.array([0.05, -0.25, 1.5]), -0.1)  # level with the apex is not below it, even
+    # with a slack (negative) margin that would let r < depth * tan - margin hold there
