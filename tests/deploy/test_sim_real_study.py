@@ -19,6 +19,26 @@ def _log(run: Path, returns: list[float], steps: int = 150) -> Path:
     return run
 
 
+def _capture_figures(monkeypatch: pytest.MonkeyPatch) -> list:
+    """Every matplotlib figure saved from now on, kept for inspection."""
+    from matplotlib.figure import Figure
+
+    saved, savefig = [], Figure.savefig
+
+    def keep(fig: Figure, *args: object, **kwargs: object) -> None:
+        saved.append(fig)
+        savefig(fig, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", keep)
+    return saved
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    header = path.read_bytes()[:24]
+    assert header[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(header[16:20], "big"), int.from_bytes(header[20:24], "big")
+
+
 def test_running_mean_and_the_real_transitions_to_reach_a_return(tmp_path: Path) -> None:
     arm = load_arm("mix", _log(tmp_path / "a", [0.0, 10.0, 20.0, 30.0, 40.0]))
     np.testing.assert_allclose(arm.running_mean(2), [0.0, 5.0, 15.0, 25.0, 35.0])
@@ -70,15 +90,28 @@ def test_a_reference_return_is_read_as_return_at_real_transitions() -> None:
             parse_reference(bad)
 
 
-def test_an_arm_can_be_a_kept_episode_log_and_flights_add_a_panel(tmp_path: Path) -> None:
+def test_an_arm_can_be_a_kept_episode_log_and_flights_add_a_panel(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     log = _log(tmp_path / "run", [1.0, 3.0]) / "spool" / "episodes.jsonl"
     arm = load_arm("kept", log)
     assert arm.updates is None and list(arm.real_steps) == [150, 300]
     (tmp_path / "flights.json").write_text(json.dumps({"kept": [[150, 2.0, 0.5], [300, 4.0, 0.4]]}))
     flights = load_flights(tmp_path / "flights.json")
     assert flights["kept"].shape == (2, 3)
-    plot([arm], tmp_path / "fig.png", 1, "t", flights, target=2.0)
-    assert (tmp_path / "fig.png").stat().st_size > 0
+    figures = _capture_figures(monkeypatch)
+    plot([arm], tmp_path / "fig.png", 2, "t", flights, target=2.0)
+    assert _png_size(tmp_path / "fig.png") == (13 * 120, 4 * 120)  # two panels side by side, 120 dpi
+    (curves, checkpoints), = (fig.axes for fig in figures)  # fmt: skip
+    arm_line, target_line = curves.get_lines()
+    assert arm_line.get_label() == "kept" and target_line.get_label() == "reference final return 2.0"
+    np.testing.assert_array_equal(arm_line.get_xdata(), [150, 300])
+    np.testing.assert_array_equal(arm_line.get_ydata(), [1.0, 2.0])  # the running mean of 2 episodes
+    np.testing.assert_array_equal(target_line.get_ydata(), [2.0, 2.0])
+    (flown,) = checkpoints.containers
+    np.testing.assert_array_equal(flown.lines[0].get_xydata(), [[150, 2.0], [300, 4.0]])
+    bars = flown.lines[2][0].get_segments()  # the error bars: mean -+ s.e. at each checkpoint
+    np.testing.assert_allclose([seg[:, 1] for seg in bars], [[1.5, 2.5], [3.6, 4.4]])
     (tmp_path / "bad.json").write_text(json.dumps({"kept": [[150, 2.0]]}))
     with pytest.raises(ValueError, match=r"bad\.json: not a flights file"):
         load_flights(tmp_path / "bad.json")
