@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise, NoiseConfig
@@ -38,6 +40,10 @@ def test_full_episode_through_the_hardware_actor(
     stored: dict[str, int] = {}
     policy = LocalPolicy(23, 4, (16,))
     newer = PolicyWeights(1, {k: v.numpy().copy() for k, v in policy.net.state_dict().items()})
+    with torch.no_grad():  # the flown policy: throttle down, servos centred (plus noise): nothing can trip
+        out = policy.net.net[-2]
+        out.weight.zero_()
+        out.bias[:] = torch.tensor([-5.0, -5.0, 0.0, 0.0])
     spool = TransitionSpool(tmp_path, "rig0")
     sender = SpoolSender(spool, lambda rec: stored.setdefault(rec.key, len(rec.batch)), retry_s=0.01)
     actor = HardwareActor(
@@ -46,7 +52,8 @@ def test_full_episode_through_the_hardware_actor(
         spool, sender, lambda version: newer if version < 1 else None,
     )  # fmt: skip
     report = actor.run_episode()
-    assert report.steps == 4 or report.safety is not None  # completed, or a safety trip to idle
+    assert (report.steps, report.safety, report.terminated) == (4, None, False)  # flown to its time limit
+    assert math.isfinite(report.reward)
     assert report.policy_version == 0 and policy.version == 1  # refreshed between episodes only
     assert report.max_overrun_s < 0.05
     assert sender.drain(timeout=5.0) and sum(stored.values()) == report.steps
@@ -94,7 +101,7 @@ def test_a_trip_on_the_mavs_own_state_is_terminal_and_a_non_finite_action_trunca
         _, _, terminated, truncated, info = env.step(np.array([1.0, -1.0, 1.0, 1.0]))
         if terminated or truncated:
             break
-    assert info["safety"] in {"tilt", "geofence"}, info["safety"]
+    assert info["safety"] == "tilt"  # over 80 degrees within two commands, before it can swing out
     assert terminated and not truncated  # as the sim's crash: no bootstrap past it
     assert emu.operator_go()  # the operator stand-in hangs it still again
     env.reset()
