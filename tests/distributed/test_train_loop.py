@@ -18,7 +18,10 @@ from distributed.run import Trainer
 
 pytestmark = [pytest.mark.ray, pytest.mark.slow]
 ENV = "tests.distributed.faulty_env:FaultyPendulum-v0"
-RANDOM_PENDULUM_RETURN = -1200.0  # a uniform-random policy scores about -1200 +- 300
+# The best noise-free return on this run's evaluation episodes (seed run.seed + EVAL_SEED_OFFSET, 5 episodes)
+# of 30 untrained actors (torch seeds 0..29: -1196 at best, -1422 on average) or of any constant torque
+# (-1253 at best, zero torque): what a run that learned nothing could score on the same fixed evaluation.
+UNLEARNED_RETURN = -1195.5
 
 
 def _await(predicate, timeout_s: float, what: str) -> None:
@@ -53,13 +56,17 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
 
     assert result["env_steps"] >= 12000
     assert task.restarts >= 3  # 1 kill + each actor's injected env exception
-    assert task.best_return > RANDOM_PENDULUM_RETURN + 600, task.best_return
+    cfg = trainer.cfg.run
+    final, _ = evaluate_checkpoint(
+        tmp_path / "checkpoint", episodes=cfg.eval_episodes, seed=cfg.seed + EVAL_SEED_OFFSET
+    )  # the run's last weights, flown noise-free on its evaluation episodes: no pick of the best
+    assert final.mean_return > UNLEARNED_RETURN + 600, final.mean_return  # -142 in a run here
+    assert task.best_return > UNLEARNED_RETURN + 800, task.best_return  # -134 in that run
     assert (tmp_path / "checkpoint" / "meta.json").is_file() and (tmp_path / "best" / "meta.json").is_file()
     lines = [json.loads(x) for x in (tmp_path / "metrics.jsonl").read_text().splitlines()]
     assert lines and all("env_steps_per_s" in x and "tasks" in x for x in lines)
     version, inserted = task.learner.version, result["env_steps"]
     # best/ holds the weights its evaluation flew, not the learner as it was when the result came back
-    cfg = trainer.cfg.run
     scored, _ = evaluate_checkpoint(
         tmp_path / "best", episodes=cfg.eval_episodes, seed=cfg.seed + EVAL_SEED_OFFSET
     )
