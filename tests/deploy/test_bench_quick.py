@@ -1,4 +1,5 @@
-"""Smoke test of ``tether bench core --quick``: every figure is there and is a positive finite number."""
+"""Smoke test of ``tether bench core --quick``: every figure is there, finite, in a sane range, and each
+derived figure (ratio, goal met) agrees with the figures it is derived from."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from typing import Any
 
 import pytest
 
-from deploy.bench_core import run_core_bench
+from deploy.bench_core import QUICK, run_core_bench
 
 pytestmark = pytest.mark.ray
 
@@ -42,3 +43,18 @@ def test_quick_bench_prints_every_figure(ray_local, capsys):
     assert len(numbers) >= 20
     bad = [(p, x) for p, x in numbers if not (math.isfinite(x) and x > 0)]
     assert not bad, bad
+    # a rate off by a factor of 1e3 or more (seconds for ms, a count for a rate) is a broken timer
+    rates = [(p, x) for p, x in numbers if p.endswith("_per_s") and not 1.0 <= x <= 1e8]
+    assert not rates, rates
+    ratios = [(p, x) for p, x in numbers if p.endswith("ratio") and not 1e-3 <= x <= 1e3]
+    assert not ratios, ratios
+
+    learner, memory = result["learner"], result["memory"]
+    assert learner["ratio"] == pytest.approx(learner["updates_ray_per_s"] / learner["updates_local_per_s"])
+    assert learner["goal_met"] == (learner["ratio"] >= learner["goal"])
+    assert memory["rows"] == QUICK.memory_rows
+    assert memory["ring_ratio"] == pytest.approx(memory["ring_bytes"] / memory["raw_bytes"])
+    worst = max(memory["ring_bytes"], memory["rss_growth_bytes"]) / memory["raw_bytes"]
+    assert memory["goal_met"] == (worst <= memory["goal"])
+    replay = result["replay"]
+    assert replay["insert_ratio"] == pytest.approx(replay["insert_ray_per_s"] / replay["insert_local_per_s"])
