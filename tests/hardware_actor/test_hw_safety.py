@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import logging
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -18,6 +20,7 @@ from hardware_actor.safety import (
     SafetyLimits,
     command_dt,
     state_fault,
+    tilt_rad,
 )
 
 DT = 0.2
@@ -248,3 +251,41 @@ def test_a_point_exactly_on_an_off_centre_cone_is_a_breach(half_angle_deg: float
     assert cone.violated(np.array([0.0, -0.25, 1.5]), 0.0)  # the apex itself: no depth, no room
     assert cone.violated(np.array([0.05, -0.25, 1.5]), -0.1)  # level with the apex is not below it, even
     # with a slack (negative) margin that would let r < depth * tan - margin hold there
+
+
+def test_each_limit_is_inclusive_at_its_own_value() -> None:
+    """The neutral pose may sit on the range's edge; a command exactly ``jitter_s`` early is on time; mocap
+    exactly ``stale_s`` old, a quaternion norm exactly ``quat_norm_tol`` off and a tilt of exactly
+    ``tilt_max_rad`` are still flyable."""
+    assert SafetyLimits(neutral=(1900, 1100, 1100, 1900)).neutral == (1900, 1100, 1100, 1900)
+    assert command_dt(0.2 - LIMITS.jitter_s, 0.2, LIMITS) == 0.2
+    assert state_fault(hanging(), LIMITS.stale_s, LIMITS) is None
+    loose = SafetyLimits(quat_norm_tol=0.5, tilt_max_rad=None)
+    assert state_fault(hanging(quat=(0.0, 0.0, 0.0, 1.5)), 0.0, loose) is None  # |1.5 - 1| == 0.5
+    q = (math.sin(0.3), 0.0, 0.0, math.cos(0.3))
+    at = SafetyLimits(tilt_max_rad=tilt_rad(np.asarray(q)))
+    assert state_fault(hanging(quat=q), 0.0, at) is None
+    below = SafetyLimits(tilt_max_rad=float(np.nextafter(at.tilt_max_rad, 0.0)))
+    assert state_fault(hanging(quat=q), 0.0, below) == "tilt"
+
+
+def test_the_quaternion_checks_read_only_the_quaternion() -> None:
+    state = hanging()
+    state[7:] = 0.9  # velocities and the rest: no part of the attitude
+    assert state_fault(state, 0.0, LIMITS) is None
+    state[3:7] = (math.sin(0.75), 0.0, 0.0, math.cos(0.75))  # 86 degrees of roll, however fast it moves
+    assert state_fault(state, 0.0, LIMITS) == "tilt"
+
+
+def test_an_overflowing_norm_trips_without_a_warning() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert state_fault(hanging(quat=(1e200, 1e200, 0.0, 0.0)), 0.0, LIMITS) == "bad_quaternion"
+
+
+def test_a_trip_is_logged_once_with_its_reason(caplog: pytest.LogCaptureFixture) -> None:
+    layer = SafetyLayer(LIMITS)
+    with caplog.at_level(logging.WARNING, logger="hardware_actor.safety"):
+        for _ in range(3):
+            layer.filter(np.full(4, 1500.0), hanging(), 0.2, DT)  # stale, then latched
+    assert [r.getMessage() for r in caplog.records] == ["safety trip: stale_mocap -> idle"]
