@@ -40,3 +40,11 @@ bench: $(STAMP)
 	$(VENV)/bin/tether bench core
 	$(VENV)/bin/python -m envs.mav.bench
 	$(VENV)/bin/python -m envs.ship.bench
+
+# mutation testing (mutmut) of learner/ddpg.py, hardware_actor/safety.py and envs/mav/envelope.py: a score per
+# module; a survivor judged equivalent is listed, with its reason, in tests/mutation_equivalents.txt.
+# ARGS narrows it, e.g. ARGS='--max-children 1 "hardware_actor.safety*"'
+.PHONY: mutation
+mutation: $(STAMP)
+	$(VENV)/bin/mutmut run $(ARGS)
+	$(VENV)/bin/mutmut results --all true | $(VENV)/bin/python tests/mutation_score.py tests/mutation_equivalents.txt
