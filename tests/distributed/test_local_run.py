@@ -23,7 +23,7 @@ from distributed.weights import WeightsOffer, WeightStore, publish_local
 from learner.batch import PolicyWeights
 from learner.ports import SampleSource
 from tests.distributed.helpers import make_batch
-from tests.distributed.test_train_loop import RANDOM_PENDULUM_RETURN
+from tests.distributed.test_train_loop import UNLEARNED_RETURN
 
 SMALL = [
     "agent.actor_hidden=[64, 64]",
@@ -53,7 +53,7 @@ def test_pendulum_learns_in_one_process_and_its_checkpoint_evaluates(tmp_path, c
         run_dir / "checkpoint", episodes=cfg.eval_episodes, seed=cfg.seed + EVAL_SEED_OFFSET
     )
     assert env_id == "Pendulum-v1"
-    assert result.mean_return > RANDOM_PENDULUM_RETURN + 600, result.mean_return
+    assert result.mean_return > UNLEARNED_RETURN + 600, result.mean_return
 
 
 def test_a_local_run_names_what_it_does_not_support(tmp_path) -> None:

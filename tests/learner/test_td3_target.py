@@ -14,7 +14,7 @@ import torch
 from learner.batch import SampleBatch
 from learner.config import AgentConfig
 from learner.ddpg import DDPGLearner
-from learner.networks import Actor, Critic
+from learner.networks import PolicyNet, QNet
 
 MU = np.array([0.8, -0.7])  # the target actor's action, whatever the observation
 Z = np.array([[3.0, 0.5], [-4.0, -2.0], [0.5, 10.0], [-1.0, -1.0]])  # the standard-normal draws
@@ -40,7 +40,7 @@ CFG = dict(
 )
 
 
-def _set_linear_critic(critic: Critic, c: np.ndarray) -> None:
+def _set_linear_critic(critic: QNet, c: np.ndarray) -> None:
     with torch.no_grad():
         layer = critic.layers[0]
         layer.weight.zero_()
@@ -50,7 +50,7 @@ def _set_linear_critic(critic: Critic, c: np.ndarray) -> None:
         critic.out.bias[:] = -10.0
 
 
-def _set_constant_actor(actor: Actor, action: np.ndarray) -> None:
+def _set_constant_actor(actor: PolicyNet, action: np.ndarray) -> None:
     with torch.no_grad():
         for p in actor.parameters():
             p.zero_()
