@@ -21,6 +21,7 @@ from deploy.config_loader import (
     resolve_config_path,
 )
 from deploy.rig.cli import add_rig_commands
+from distributed.run_summary import summary_lines
 from learner.checkpoint import CheckpointError
 
 
@@ -66,13 +67,11 @@ def _train(args: argparse.Namespace) -> int:
         trainer = trainer_class(cfg, run_dir, resume=args.resume is not None, init_from=args.init_from)
     except ValidationError as e:  # an env validates its own config (env.kwargs) when it is built
         raise ConfigError(format_validation_error(f"{_config_source(args)}: {e.title}", e)) from None
-    summary = trainer.run()
-    print(f"run finished: {summary['env_steps']} env steps, {summary['updates']} updates")
-    if summary.get("gone"):
-        print(f"stopped early: {summary['gone']}")
-    print(f"checkpoint: {run_dir / 'checkpoint'}   metrics: {run_dir / 'metrics.jsonl'}")
-    if cfg.rerun.mode == "save":
-        print(f"rerun recording: open it with: tether view {run_dir}")
+    try:
+        summary = trainer.run()
+    finally:  # a run that raised (a diverged learner) has its closing lines too
+        if trainer.summary is not None:
+            print("\n".join(summary_lines(trainer.summary)), flush=True)
     return 1 if summary.get("gone") else 0
 
 

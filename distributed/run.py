@@ -41,6 +41,7 @@ from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.rig_actor import RigHandle
 from distributed.rig_config import local_resources
+from distributed.run_summary import BestEval, RunSummary, write_summary
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
@@ -142,6 +143,8 @@ class Trainer:
         self.diverged = False
         self.health = RemoteHealth(cfg.run.remote_grace_s)
         self.gone: str | None = None  # why the run stopped early, if a remote part was gone
+        self.stop_reason = "stop requested"
+        self.summary: RunSummary | None = None  # set once run() has ended, however it ended
 
     def _store_demos(self, task: TaskState) -> None:
         if not task.demos:
@@ -161,6 +164,8 @@ class Trainer:
             if basis == (self.cfg.run.best_by, task.cfg.eval_scenarios):  # else best/ restarts its search
                 task.best_return = saved.get("best_return") or -math.inf
                 task.best_key = tuple(saved.get("best_key") or (task.best_return,))
+                if saved.get("best_at") is not None:
+                    task.best_at = (int(saved["best_at"][0]), float(saved["best_at"][1]))
         self.updates = int(meta.get("updates", 0))
         self.elapsed_before = float(meta.get("elapsed_s", 0.0))
         self.env_steps_before = int(meta.get("env_steps", 0))
@@ -369,6 +374,7 @@ class Trainer:
             key = selection_key(result, self.cfg.run.best_by)
             if key > task.best_key and evaluated is not None:  # best/: the weights that were scored
                 task.best_key, task.best_return = key, result.mean_return
+                task.best_at = (evaluated.env_steps, evaluated.elapsed_s)
                 self._checkpoint(self.run_dir / "best", evaluated)
         elif now - self.last_eval.get(task.name, -math.inf) >= self.cfg.run.eval_every_s:
             self.last_eval[task.name] = now
@@ -397,6 +403,7 @@ class Trainer:
                     "best_return": t.best_return if math.isfinite(t.best_return) else None,
                     "best_key": list(t.best_key) if math.isfinite(t.best_key[0]) else None,
                     "best_by": self.cfg.run.best_by,
+                    "best_at": None if t.best_at is None else list(t.best_at),
                     "eval_scenarios": t.cfg.eval_scenarios,
                     "eval_return": t.eval_return,
                     "eval_success": t.eval_success,
@@ -439,6 +446,15 @@ class Trainer:
             **({"rig": self.rig.poll()} if self.rig is not None else {}),
         }
 
+    def _limit_reached(self, env_steps: int, now: float) -> str | None:
+        """Which of ``run.max_env_steps`` / ``run.max_seconds`` the run has reached, if one."""
+        rc = self.cfg.run
+        if rc.max_env_steps is not None and env_steps >= rc.max_env_steps:
+            return f"reached max_env_steps={rc.max_env_steps}"
+        if rc.max_seconds is not None and now - self.t0 >= rc.max_seconds:
+            return f"reached max_seconds={rc.max_seconds:g}"
+        return None
+
     def run(self) -> dict[str, Any]:
         """Train until a limit, :meth:`stop` or Ctrl-C; always leaves ``RUN_DIR/checkpoint``."""
         rc = self.cfg.run
@@ -461,11 +477,9 @@ class Trainer:
                         self.health.failed("replay", e)
                     env_steps = self._env_steps()
                     last_refresh = now
-                if rc.max_env_steps is not None and env_steps >= rc.max_env_steps:
-                    log.info("reached max_env_steps=%d", rc.max_env_steps)
-                    break
-                if rc.max_seconds is not None and now - self.t0 >= rc.max_seconds:
-                    log.info("reached max_seconds=%.0f", rc.max_seconds)
+                limit = self._limit_reached(env_steps, now)
+                if limit is not None:
+                    self.stop_reason = limit
                     break
                 learned = False
                 for task in self.tasks.values():
@@ -488,18 +502,25 @@ class Trainer:
                     self._idle()
         except KeyboardInterrupt:
             log.warning("interrupted: writing the final checkpoint")
+            self.stop_reason = "interrupted (Ctrl-C)"
         except RemoteGone as e:
             log.error("%s", e)
-            self.gone = str(e)
+            self.gone = self.stop_reason = str(e)
         except FloatingPointError as e:  # a diverged learner: keep the last good checkpoint on disk
             log.error("learner diverged (%s); %s keeps the last finite state", e, self.run_dir / "checkpoint")
             self.diverged = True
+            self.stop_reason = f"learner diverged ({e}); the checkpoint holds the last finite state"
+            raise
+        except Exception as e:
+            self.stop_reason = f"error: {type(e).__name__}: {e}"
             raise
         finally:
-            log.info("stopping (stop requested: %s)", self.stop_event.is_set())
+            log.info("stopping (%s)", self.stop_reason)
             self._shutdown(progress)
             if previous_sigterm is not None:
                 signal.signal(signal.SIGTERM, previous_sigterm)
+            self.summary = self._summary(env_steps)
+            write_summary(self.summary)
         out = {**snapshot, "env_steps": env_steps, "updates": self.updates, "run_dir": str(self.run_dir)}
         return {**out, "gone": self.gone}
 
@@ -523,8 +544,50 @@ class Trainer:
         replaces any handler. Returns the one replaced (``None`` off the main thread: no signals there)."""
         if threading.current_thread() is not threading.main_thread():
             return None
-        return signal.signal(signal.SIGTERM, lambda *_: self.stop())
+        return signal.signal(signal.SIGTERM, lambda *_: self.stop("SIGTERM"))
 
-    def stop(self) -> None:
-        """Ask :meth:`run` to finish (thread-safe)."""
+    def stop(self, reason: str = "stop requested") -> None:
+        """Ask :meth:`run` to finish (thread-safe); ``reason`` is what its summary says."""
+        self.stop_reason = reason
         self.stop_event.set()
+
+    def _summary(self, env_steps: int) -> RunSummary:
+        best = tuple(
+            BestEval(n, self.cfg.run.best_by, t.best_key[0], t.best_return, *t.best_at)
+            for n, t in self.tasks.items()
+            if t.best_at is not None
+        )
+        checkpoint, best_dir = self.run_dir / "checkpoint", self.run_dir / "best"
+        has = {d: (d / "meta.json").is_file() for d in (checkpoint, best_dir)}
+        evaluated = best_dir if has[best_dir] else checkpoint if has[checkpoint] else None
+        saved = self.cfg.rerun.mode == "save"
+        return RunSummary(
+            run_dir=str(self.run_dir),
+            stop_reason=self.stop_reason,
+            env_steps=env_steps,
+            updates=self.updates,
+            elapsed_s=self.elapsed_before + time.monotonic() - self.t0,
+            checkpoint=str(checkpoint) if has[checkpoint] else None,
+            best_dir=str(best_dir) if has[best_dir] else None,
+            best=best,
+            no_update=None if self.updates else self._why_no_update(env_steps),
+            eval_command=None if evaluated is None else f"tether eval --checkpoint {evaluated}",
+            view_commands=(f"tether view {self.run_dir}", f"tether view {self.run_dir} --web")
+            if saved
+            else (),
+        )
+
+    def _why_no_update(self, env_steps: int) -> str:
+        """The likely reason the learner never updated, from what the run counted."""
+        if env_steps == 0:
+            return (
+                "no env step reached the replay: the run ended while its actors were starting "
+                "(give it more --max-seconds)"
+            )
+        need = self.cfg.replay.min_size
+        if any(self.replay.inserted.get(n, 0) < need for n in self.tasks):
+            return (
+                f"the replay held {env_steps} env steps, fewer than replay.min_size={need}: "
+                "train longer, or lower replay.min_size"
+            )
+        return "the replay held enough rows, but no batch was sampled before the run stopped"

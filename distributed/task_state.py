@@ -31,6 +31,7 @@ class TaskState:
     eval_survival: float | None = None
     best_return: float = -math.inf
     best_key: tuple[float, ...] = (-math.inf,)
+    best_at: tuple[int, float] | None = None  # (env steps, run seconds) of the weights best/ holds
     restarts: int = 0
     unavailable_since: dict[int, float] = field(default_factory=dict)  # actor -> its last counted restart
     demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)

@@ -132,8 +132,13 @@ def test_sigterm_stops_a_run_cleanly_with_a_final_checkpoint(tmp_path):
     finally:
         proc.kill()
     assert proc.returncode == 0, err[-3000:]
-    assert "stopping (stop requested: True)" in err and "run finished:" in out
+    assert "stopping (SIGTERM)" in err and "run finished:" in out
     assert json.loads((run_dir / "checkpoint" / "meta.json").read_text())["env_steps"] > 0
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["stop_reason"] == "SIGTERM" and summary["env_steps"] > 0
+    for line in ("stopped: SIGTERM", f"checkpoint: {run_dir / 'checkpoint'}", f"view: tether view {run_dir}"):
+        assert line in out.splitlines(), (line, out)
+    assert f"evaluate: tether eval --checkpoint {summary['best_dir'] or summary['checkpoint']}" in out
 
 
 def _has_trained(metrics: Path) -> bool:

@@ -1,0 +1,83 @@
+"""A run's last word: where its checkpoints are, its best evaluation per task, why it stopped, and how to
+look at it; printed as a run's closing lines and written to ``RUN_DIR/summary.json``."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+SUMMARY_FILE = "summary.json"
+
+
+@dataclass(frozen=True)
+class BestEval:
+    """A task's best evaluation: ``value`` is what ``run.best_by`` ranks (the mean return, or the success
+    or survival rate), scored by the weights of ``env_steps`` / ``elapsed_s`` (wall time of the run)."""
+
+    task: str
+    best_by: str
+    value: float
+    mean_return: float
+    env_steps: int
+    elapsed_s: float
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What ``tether train`` prints last and writes to ``RUN_DIR/summary.json``."""
+
+    run_dir: str
+    stop_reason: str
+    env_steps: int
+    updates: int
+    elapsed_s: float
+    checkpoint: str | None  # None: no checkpoint was written (the run diverged before its first)
+    best_dir: str | None  # None: no evaluation finished
+    best: tuple[BestEval, ...]
+    no_update: str | None  # why the learner never updated, when it did not
+    eval_command: str | None
+    view_commands: tuple[str, ...]  # empty without a saved recording
+
+
+def write_summary(summary: RunSummary) -> Path:
+    """Write ``summary`` to ``RUN_DIR/summary.json`` atomically (a temp file, then a rename)."""
+    path = Path(summary.run_dir) / SUMMARY_FILE
+    tmp = path.with_name(f".{SUMMARY_FILE}.tmp-{os.getpid()}")
+    tmp.write_text(json.dumps(asdict(summary), indent=1) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
+def _clock(seconds: float) -> str:
+    m, s = divmod(round(seconds), 60)
+    return f"{m // 60}:{m % 60:02d}:{s:02d}"
+
+
+def _figure(best: BestEval) -> str:
+    if best.best_by == "return":
+        return f"mean return {best.mean_return:.2f}"
+    return f"{best.best_by} {best.value:.0%} (mean return {best.mean_return:.2f})"
+
+
+def summary_lines(summary: RunSummary) -> list[str]:
+    """The run's closing lines, for a person."""
+    elapsed = _clock(summary.elapsed_s)
+    lines = [
+        f"run finished: {summary.env_steps} env steps, {summary.updates} updates in {elapsed}",
+        f"stopped: {summary.stop_reason}",
+    ]
+    if summary.no_update is not None:
+        lines.append(f"the learner never updated: {summary.no_update}")
+    lines.append(f"checkpoint: {summary.checkpoint or 'none written'}")
+    lines.append(f"best: {summary.best_dir or 'none (no evaluation finished)'}")
+    for b in summary.best:
+        at = f"at {b.env_steps} env steps, {_clock(b.elapsed_s)}"
+        lines.append(f"  {b.task}: best evaluation {_figure(b)} {at}")
+    if summary.eval_command is not None:
+        lines.append(f"evaluate: {summary.eval_command}")
+    lines += [f"view: {c}" for c in summary.view_commands]
+    run_dir = Path(summary.run_dir)
+    lines.append(f"metrics: {run_dir / 'metrics.jsonl'}   summary: {run_dir / SUMMARY_FILE}")
+    return lines
