@@ -15,6 +15,7 @@ import math
 import signal
 import threading
 import time
+import uuid
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +38,7 @@ from distributed.config import ExperimentConfig
 from distributed.demos import read_demos
 from distributed.env_spec import env_spec
 from distributed.evaluation import EVAL_SEED_OFFSET, evaluate_remote, load_eval_scenarios, selection_key
+from distributed.named_actor import NamedActor
 from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.rig_actor import RigHandle
@@ -201,10 +203,16 @@ class Trainer:
         specs = {n: t.spec.table() for n, t in self.tasks.items()}
         # the replay (and its files) and the weight store live on the driver's node, wherever Ray starts
         here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=True)
+        # named, so that sim actors take them by name (see distributed/named_actor.py); unique per run
+        self.actor_names = [f"tether-{uuid.uuid4().hex[:12]}-{part}" for part in ("weights", "shard")]
         # Ray actor handles are Any: Ray's types do not cover the methods of an undecorated actor class
         self.shards: list[Any] = [
             RemoteShard.options(
-                num_cpus=0, max_restarts=-1, max_task_retries=0, name=None, scheduling_strategy=here
+                num_cpus=0,
+                max_restarts=-1,
+                max_task_retries=0,
+                name=f"{self.actor_names[1]}-{k}",
+                scheduling_strategy=here,
             ).remote(
                 specs,
                 rc,
@@ -214,7 +222,9 @@ class Trainer:
             )
             for k in range(rc.shards)
         ]
-        self.store = RemoteWeightStore.options(num_cpus=0, max_restarts=-1, scheduling_strategy=here).remote()
+        self.store = RemoteWeightStore.options(
+            num_cpus=0, max_restarts=-1, name=self.actor_names[0], scheduling_strategy=here
+        ).remote()
         run, prefetch = self.cfg.run, self.cfg.learner.prefetch_batches
         self.replay = ReplayClient(self.shards, rc, run.call_timeout_s, seed=run.seed, prefetch=prefetch)
 
@@ -227,14 +237,15 @@ class Trainer:
             task.runs[i] = task.actors[i].run.remote()
 
     def _make_actor(self, task: TaskState, i: int) -> Any:
-        shard = self.shards[i % len(self.shards)]
+        namespace = ray.get_runtime_context().namespace
+        shard = NamedActor(f"{self.actor_names[1]}-{i % len(self.shards)}", namespace)
         return RemoteSimActor.options(
             num_cpus=task.cfg.actors.cpus_per_actor, max_restarts=-1, max_task_retries=0, max_concurrency=4
         ).remote(
             task.cfg,
             f"{task.name}-sim-{i}",
             RayShardSink(shard, task.name, task.cfg.actors.max_inflight_inserts),
-            RayWeightSource(self.store, task.name),
+            RayWeightSource(NamedActor(self.actor_names[0], namespace), task.name),
             self._actor_seed(task, i),
             self.rerun_cfg,
         )

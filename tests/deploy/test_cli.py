@@ -133,6 +133,7 @@ def test_sigterm_stops_a_run_cleanly_with_a_final_checkpoint(tmp_path):
         proc.kill()
     assert proc.returncode == 0, err[-3000:]
     assert "stopping (SIGTERM)" in err and "run finished:" in out
+    assert "constructor arguments in the object store" not in err  # sim actors take the others by name
     assert json.loads((run_dir / "checkpoint" / "meta.json").read_text())["env_steps"] > 0
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["stop_reason"] == "SIGTERM" and summary["env_steps"] > 0

@@ -196,3 +196,5 @@ def test_diverged_learner_stops_with_error_and_keeps_last_good_checkpoint(ray_lo
     assert "not finite" in str(errors[0]) or "loss is nan" in str(errors[0])
     states, _ = load_run_checkpoint(tmp_path / "checkpoint")
     assert all(torch.isfinite(v).all() for v in states["Pendulum-v1"]["critics"].values())
+    summary = json.loads((tmp_path / "summary.json").read_text())  # a run that raised still says how it ended
+    assert summary["stop_reason"].startswith("learner diverged (") and summary["checkpoint"] is not None
