@@ -10,7 +10,7 @@ CONFIG ?= laptop
 ARGS ?=
 
 .PHONY: train test test-fast lint bench venv
-FAST := not slow and not ray and not ros and not firmware
+FAST := not slow and not ray and not ros and not firmware and not browser
 CONSTRAINTS := deploy/constraints-dev.txt
 
 $(STAMP): pyproject.toml $(CONSTRAINTS)

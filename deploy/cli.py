@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import subprocess
 import sys
 import time
@@ -12,7 +13,14 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from actors.rerun_log.viewer import cli_overrides, view_command
+from actors.rerun_log.viewer import (
+    cli_overrides,
+    live_web_url,
+    tunnel_hint,
+    view_command,
+    web_url,
+    web_view_command,
+)
 from deploy.config_loader import (
     ConfigError,
     format_validation_error,
@@ -133,7 +141,17 @@ def _eval_scenarios(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    return subprocess.call(view_command(Path(args.run_dir)))
+    run_dir = Path(args.run_dir)
+    if not args.web:
+        return subprocess.call(view_command(run_dir))
+    live = live_web_url(run_dir)
+    if live is not None:  # a --rerun serve run serves its own stream
+        print(f"the run serves its live recording: open {live}", flush=True)
+        return 0
+    command = web_view_command(run_dir, args.port, args.web_port)
+    print(f"web viewer: open {web_url(args.web_port, args.port)}   (Ctrl-C stops it)", flush=True)
+    print(tunnel_hint(args.web_port, args.port), flush=True)
+    os.execvp(command[0], command)  # the server is this process now: Ctrl-C or SIGTERM stop it
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -185,6 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.set_defaults(func=_train)
     v = sub.add_parser("view", help="open a run's Rerun recording in the viewer")
     v.add_argument("run_dir")
+    v.add_argument("--web", action="store_true", help="serve it to a browser on 127.0.0.1 (an SSH tunnel)")
+    v.add_argument("--port", type=int, default=9877, help="--web: the gRPC port the page reads")
+    v.add_argument("--web-port", type=int, default=9091, help="--web: the HTTP port of the page")
     v.set_defaults(func=_view)
     e = sub.add_parser("eval", help="run the deterministic policy of a checkpoint")
     e.add_argument("--checkpoint", required=True)

@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Install the Debian packages the hardware actor's tests need: ROS 1 (roscore, rospy, message_filters,
 # geometry_msgs) for the mocap bridge, msgpack for the system Python that runs it, the AVR toolchain for
-# the firmware, simavr, and iproute2 (`ip netns`, veth pairs, a bridge) for the cluster test.
+# the firmware, simavr, iproute2 (`ip netns`, veth pairs, a bridge) for the cluster test, and chromium
+# for the test that opens `tether view --web` in a headless browser (playwright drives it).
 # Idempotent and non-interactive: exits at once when everything is installed.
 set -euo pipefail
 
 PACKAGES=(
   ros-core python3-rospy python3-message-filters python3-geometry-msgs python3-msgpack
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev pkg-config
-  iproute2
+  iproute2 chromium
 )
 
 missing=()

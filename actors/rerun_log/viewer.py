@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import shutil
+import socket
 import subprocess
 import sys
 import uuid
 from pathlib import Path
+from urllib.parse import quote
 
 from actors.rerun_log.config import RerunConfig
 
@@ -73,16 +76,56 @@ def how_to_open(requested: RerunConfig, resolved: RerunConfig, run_dir: Path) ->
         return f"rerun: recording {resolved.recording_id}; open it with: tether view {run_dir}"
     if requested.mode == "serve":
         host = requested.address or "127.0.0.1"
-        return f"rerun: web viewer at http://{host}:{requested.web_port} (gRPC {resolved.address})"
+        return f"rerun: web viewer at {web_url(requested.web_port, requested.grpc_port, host)}"
     return f"rerun: streaming recording {resolved.recording_id} to {resolved.address}"
+
+
+def _rrd_files(run_dir: Path) -> list[str]:
+    files = sorted((Path(run_dir) / RRD_SUBDIR).glob("*.rrd"))
+    if not files:
+        raise FileNotFoundError(f"no .rrd files in {Path(run_dir) / RRD_SUBDIR}")
+    return [str(f) for f in files]
 
 
 def view_command(run_dir: Path) -> list[str]:
     """The command that opens a finished run's recording (all its .rrd files as one recording)."""
-    files = sorted((Path(run_dir) / RRD_SUBDIR).glob("*.rrd"))
-    if not files:
-        raise FileNotFoundError(f"no .rrd files in {Path(run_dir) / RRD_SUBDIR}")
-    return [rerun_executable(), *map(str, files)]
+    return [rerun_executable(), *_rrd_files(run_dir)]
+
+
+def web_url(web_port: int, grpc_port: int, host: str = LOOPBACK) -> str:
+    """The page of a web viewer on ``host:web_port`` that reads the gRPC server on ``host:grpc_port``."""
+    source = quote(f"rerun+http://{host}:{grpc_port}/proxy", safe="")
+    return f"http://{host}:{web_port}/?url={source}"
+
+
+def web_view_command(run_dir: Path, grpc_port: int, web_port: int) -> list[str]:
+    """Serve a run's saved recording (all its .rrd files, as far as they are written) to a browser: a
+    gRPC server holding them and rerun's web viewer, both on 127.0.0.1 (reach them through a tunnel)."""
+    return [
+        rerun_executable(), "--serve-web", "--bind", LOOPBACK, "--port", str(grpc_port),
+        "--web-viewer-port", str(web_port), *_rrd_files(run_dir),
+    ]  # fmt: skip
+
+
+def live_web_url(run_dir: Path) -> str | None:
+    """The web viewer a live ``--rerun serve`` run in ``run_dir`` serves, if it answers; else None."""
+    config = Path(run_dir) / "config.json"
+    if not config.is_file():
+        return None
+    rerun = RerunConfig.model_validate(json.loads(config.read_text()).get("rerun", {}))
+    if rerun.mode != "serve":
+        return None
+    try:
+        socket.create_connection((LOOPBACK, rerun.web_port), timeout=0.5).close()
+    except OSError:
+        return None
+    return web_url(rerun.web_port, rerun.grpc_port)
+
+
+def tunnel_hint(*ports: int) -> str:
+    """How to reach ports on 127.0.0.1 of this machine from another one."""
+    forwards = " ".join(f"-L {p}:{LOOPBACK}:{p}" for p in ports)
+    return f"from another machine: ssh -N {forwards} THIS_HOST, then open the URL there"
 
 
 def cli_overrides(tokens: list[str]) -> list[str]:
