@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import shutil
 import socket
@@ -21,6 +22,14 @@ def rerun_executable() -> str:
     """The ``rerun`` CLI next to this Python (the venv's), else the one on ``PATH``."""
     local = Path(sys.executable).with_name("rerun")
     return str(local) if local.exists() else shutil.which("rerun") or "rerun"
+
+
+def rerun_binary() -> str:
+    """The viewer binary itself: a venv's ``rerun`` is a Python script that runs it as a child, which a
+    signal to the script leaves running; else :func:`rerun_executable`."""
+    spec = importlib.util.find_spec("rerun_cli")
+    binary = None if spec is None or spec.origin is None else Path(spec.origin).with_name("rerun")
+    return str(binary) if binary is not None and binary.is_file() else rerun_executable()
 
 
 def spawn_viewer(port: int, bind: str = LOOPBACK) -> None:
@@ -102,7 +111,7 @@ def web_view_command(run_dir: Path, grpc_port: int, web_port: int) -> list[str]:
     """Serve a run's saved recording (all its .rrd files, as far as they are written) to a browser: a
     gRPC server holding them and rerun's web viewer, both on 127.0.0.1 (reach them through a tunnel)."""
     return [
-        rerun_executable(), "--serve-web", "--bind", LOOPBACK, "--port", str(grpc_port),
+        rerun_binary(), "--serve-web", "--bind", LOOPBACK, "--port", str(grpc_port),
         "--web-viewer-port", str(web_port), *_rrd_files(run_dir),
     ]  # fmt: skip
 

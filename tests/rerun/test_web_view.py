@@ -47,7 +47,7 @@ def _entities(path: Path) -> set[str]:
 
 def _shown(page, path: Path, want: set[str], timeout_s: float) -> set[str]:
     """The entity paths of the viewer's recording once it holds ``want`` (or at the deadline)."""
-    deadline, got = time.monotonic() + timeout_s, set()
+    deadline, got = time.monotonic() + timeout_s, set[str]()
     while time.monotonic() < deadline and not want <= got:
         data = page.evaluate(RECORDING)
         if data is not None:
@@ -74,8 +74,9 @@ def test_view_web_serves_the_saved_recording_to_a_browser(tmp_path: Path) -> Non
     proc = subprocess.Popen(
         [sys.executable, "-m", "deploy.cli", *args], stdout=subprocess.PIPE, text=True, cwd=ROOT
     )
+    assert proc.stdout is not None
     try:
-        first = proc.stdout.readline() if proc.stdout else ""
+        first = proc.stdout.readline()
         assert first.startswith(f"web viewer: open http://127.0.0.1:{web}/?url="), first
         url = first.split()[3]
         assert f"-L {web}:127.0.0.1:{web} -L {grpc}:127.0.0.1:{grpc}" in proc.stdout.readline()
@@ -97,6 +98,8 @@ def test_view_web_serves_the_saved_recording_to_a_browser(tmp_path: Path) -> Non
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+    with pytest.raises(ConnectionRefusedError):  # the signal stopped the server itself, no orphan
+        socket.create_connection(("127.0.0.1", web), timeout=2).close()
     assert want <= shown, sorted(want - shown)
     (recording,) = RrdReader(tmp_path / "shown.rrd").recordings()
     assert (recording.application_id, recording.recording_id) == ("tether", "web-view-test")
