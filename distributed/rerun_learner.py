@@ -27,7 +27,7 @@ def run_blueprint(cfg: ExperimentConfig) -> Any:
     }
     if cfg.rig is not None and cfg.rig.enabled:
         actors[cfg.rig.actor_id] = "mav"
-    return make_blueprint(actors, cfg.rerun.env_indices)
+    return make_blueprint(actors, cfg.rerun.env_indices, tuple(t.task_name for t in cfg.all_tasks()))
 
 
 class LearnerLogger:
@@ -35,6 +35,7 @@ class LearnerLogger:
 
     def __init__(self, rerun_cfg: RerunConfig, blueprint: Any) -> None:
         self.errors = 0
+        self._carried: set[str] = set()  # replay series that have held a row: logged from then on
         try:
             self.rec = open_stream(rerun_cfg, "driver", blueprint)
         except Exception as e:  # the learner trains whether or not it can log
@@ -62,13 +63,20 @@ class LearnerLogger:
         for key in SCALARS:
             if t.get(key) is not None:
                 rec.log(f"{base}/{key}", rr.Scalars(float(t[key])))
-        for source, n in t["replay_size"].items():
-            rec.log(f"{base}/replay_size/{source}", rr.Scalars(float(n)))
         total = sum(t["sampled"].values())
+        for source, n in t["replay_size"].items():
+            self._log_carried(rec, f"{base}/replay_size/{source}", float(n))
         for source, n in t["sampled"].items():
-            rec.log(f"{base}/sample_share/{source}", rr.Scalars(n / total if total else 0.0))
+            self._log_carried(rec, f"{base}/sample_share/{source}", n / total if total else 0.0)
         for actor, lag in t["policy_lag"].items():
             rec.log(f"{base}/policy_lag/{actor}", rr.Scalars(float(lag)))
+
+    def _log_carried(self, rec: rr.RecordingStream, path: str, value: float) -> None:
+        """Log ``value`` once ``path`` has carried something: a source this run never fills (no rig, no
+        demos) is no flat line at 0."""
+        if value or path in self._carried:
+            self._carried.add(path)
+            rec.log(path, rr.Scalars(value))
 
     def close(self) -> None:
         """Flush and close the driver's stream."""

@@ -94,16 +94,22 @@ def snapshot(updates: int) -> dict:
 def test_learner_logs_health_and_the_blueprint(tmp_path: Path) -> None:
     from actors.rerun_log.blueprint import make_blueprint
 
-    logger = LearnerLogger(save_cfg(tmp_path), make_blueprint({"mav-sim-0": "mav", "rig": "mav"}, (0,)))
+    blueprint = make_blueprint({"mav-sim-0": "mav", "rig": "mav"}, (0,), ("mav",))
+    logger = LearnerLogger(save_cfg(tmp_path), blueprint)
     for u in range(3):
         logger.log_snapshot(snapshot(u))
+    empty = snapshot(3)  # a source never filled: no series; one that emptied: still logged
+    empty["tasks"]["mav"]["replay_size"] |= {"demo": 0, "real": 0}
+    empty["tasks"]["mav"]["sampled"] |= {"demo": 0}
+    logger.log_snapshot(empty)
     logger.close()
     rrd = tmp_path / "driver.rrd"
     rows = rows_by_entity(rrd)
-    for name in ("critic_loss", "mean_q", "td_error", "eval_return", "replay_size/real", "sample_share/sim",
-                 "policy_lag/rig", "version"):  # fmt: skip
-        assert rows[f"/learner/mav/{name}"] == 3, name
-    assert rows["/learner/updates_per_s"] == 3
+    for name in ("critic_loss", "mean_q", "td_error", "eval_return", "sample_share/sim", "policy_lag/rig",
+                 "version"):  # fmt: skip
+        assert rows[f"/learner/mav/{name}"] == 4, name
+    assert rows["/learner/mav/replay_size/real"] == 4 and rows["/learner/updates_per_s"] == 4
+    assert "/learner/mav/replay_size/demo" not in rows and "/learner/mav/sample_share/demo" not in rows
     assert len(RrdReader(rrd).blueprints()) == 1
 
 
@@ -127,3 +133,18 @@ def test_two_processes_share_one_recording(tmp_path: Path) -> None:
     assert {r.recording_id for r in recordings} == {"run-1"}
     assert {r.application_id for r in recordings} == {"tether"}
     assert rows_by_entity(tmp_path / "child-sim-0.rrd")["/actors/child-sim-0/env-0/series/reward"] == 5
+
+
+def test_the_blueprint_gives_the_scene_the_room_and_groups_the_learner_on_tabs() -> None:
+    from actors.rerun_log.blueprint import LEARNER_GROUPS, make_blueprint
+
+    ship = make_blueprint({"ship-sim-0": "ship"}, (0,), ("ship",)).root_container
+    scene, right = ship.contents
+    assert ship.column_shares == [7, 3] and scene.contents[0].name == "ship map (east right, north up)"
+    learner = right.contents[1]
+    names = [v.name for v in learner.contents]
+    assert names == [f"ship: {g}" for g in LEARNER_GROUPS] + ["throughput"]
+    assert learner.contents[0].contents == [f"$origin/{p}" for p in LEARNER_GROUPS["losses"]]
+    pendulum = make_blueprint({"p-sim-0": "generic"}, (0,), ("p", "q")).root_container
+    assert type(pendulum).__name__ == "Vertical"  # no scene: no empty column beside the series
+    assert len(pendulum.contents[1].contents) == 2 * len(LEARNER_GROUPS) + 1
