@@ -9,6 +9,7 @@ from typing import Any
 import ray
 
 from deploy.bench.common import pendulum_config
+from distributed.actor_ports import LocalShardSink, LocalWeightSource, RayShardSink, RayWeightSource
 from distributed.config import TaskConfig
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor, SimActor
@@ -44,13 +45,12 @@ def _shard_args(task: TaskConfig) -> tuple[dict[str, tuple[int, int]], Any]:
 
 def local_steps_per_s(task: TaskConfig, seconds: float) -> float:
     """The acting loop and its replay inserts in this process (the one-process baseline)."""
-    shard = ReplayShard(*_shard_args(task))
-    loop = SimActor(task, "local-0", shard=None, store=None, seed=0).loop
+    sink = LocalShardSink(ReplayShard(*_shard_args(task)), task.task_name)
+    actor = SimActor(task, "local-0", sink, LocalWeightSource(WeightStore(), task.task_name), seed=0)
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < seconds:
-        for batch in loop.step():
-            shard.insert(task.task_name, batch)
-    return loop.env_steps / (time.perf_counter() - t0)
+        actor.step()
+    return actor.loop.env_steps / (time.perf_counter() - t0)
 
 
 def ray_steps_per_s(task: TaskConfig, num_actors: int, seconds: float) -> float:
@@ -59,7 +59,11 @@ def ray_steps_per_s(task: TaskConfig, num_actors: int, seconds: float) -> float:
     store = ray.remote(WeightStore).options(num_cpus=0).remote()
     actors = [
         RemoteSimActor.options(num_cpus=task.actors.cpus_per_actor).remote(
-            task, f"bench-{i}", shard, store, seed=i
+            task,
+            f"bench-{i}",
+            RayShardSink(shard, task.task_name, task.actors.max_inflight_inserts),
+            RayWeightSource(store, task.task_name),
+            seed=i,
         )
         for i in range(num_actors)
     ]
