@@ -48,15 +48,15 @@ class _Taps:
     def __init__(self, mocap: UdpMocapSource, link: SerialLink) -> None:
         self.frame: Received | None = None
         self.writes: list[float] = []
-        self._latest, self._send = mocap.latest, link.send
-        mocap.latest, link.send = self.latest, self.send  # type: ignore[method-assign]
+        self._latest, self._command = mocap.latest, link.command
+        mocap.latest, link.command = self.latest, self.command  # type: ignore[method-assign]
 
     def latest(self) -> Received | None:
         self.frame = self._latest()
         return self.frame
 
-    def send(self, ppm: tuple[int, int, int, int]) -> int:
-        seq = self._send(ppm)
+    def command(self, ppm: tuple[int, int, int, int]) -> int:
+        seq = self._command(ppm)
         self.writes.append(time.monotonic())
         return seq
 
