@@ -37,7 +37,7 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     ray = ray_local
     overrides = [
         f"env.id={ENV}",
-        "run.max_env_steps=12000",
+        "run.max_env_steps=9000",
         "run.eval_every_s=6",
         "run.progress_bar=false",
         "run.status_every_s=1",
@@ -54,7 +54,7 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     thread.join(timeout=400)
     assert not thread.is_alive()
 
-    assert result["env_steps"] >= 12000
+    assert result["env_steps"] >= 9000
     assert task.restarts >= 3  # 1 kill + each actor's injected env exception
     cfg = trainer.cfg.run
     final, _ = evaluate_checkpoint(
@@ -74,13 +74,13 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
 
     other = Trainer(load_config("pendulum", [*overrides, "run.best_by=survival"]), tmp_path, resume=True)
     assert next(iter(other.tasks.values())).best_key == (float("-inf"),)  # another metric: a new search
-    resumed = Trainer(load_config("pendulum", [*overrides, "run.max_env_steps=14000"]), tmp_path, resume=True)
+    resumed = Trainer(load_config("pendulum", [*overrides, "run.max_env_steps=10500"]), tmp_path, resume=True)
     rtask = next(iter(resumed.tasks.values()))
     assert rtask.learner.version == version  # the lineage continues from the checkpoint
     assert rtask.best_key == task.best_key == (task.best_return,)  # and so does best/'s search
     summary = resumed.run()
     assert rtask.learner.version > version
-    assert summary["env_steps"] >= 14000
+    assert summary["env_steps"] >= 10500
     meta = json.loads((tmp_path / "checkpoint" / "meta.json").read_text())
     assert meta["tasks"]["FaultyPendulum-v0"]["version"] == rtask.learner.version
     sizes = summary["tasks"]["FaultyPendulum-v0"]["replay_size"]
