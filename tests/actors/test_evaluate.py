@@ -26,6 +26,7 @@ def test_success_is_the_envs_flag_at_any_step():
     assert len(hit.returns) == 8 and hit.mean_return == pytest.approx(np.mean(hit.returns))
 
 
+@pytest.mark.slow
 def test_survival_counts_terminated_episodes_and_no_success_without_a_flag():
     # pier layouts: a quay 1.5-2.5 km ahead, 4.2 km of travel in 600 s
     kwargs = {

@@ -14,6 +14,8 @@ from distributed.checkpoints import save_run_checkpoint
 from distributed.config import ExperimentConfig
 from learner.ddpg import DDPGLearner
 
+pytestmark = pytest.mark.slow  # flies whole suites of episodes: in make test, not the unit tier
+
 ROOT = Path(__file__).resolve().parents[2]
 
 

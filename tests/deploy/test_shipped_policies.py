@@ -15,6 +15,8 @@ from actors.scenario_eval import run_scenarios
 from deploy.evaluate_checkpoint import load_policy
 from envs.ship.scenarios import layout_scenarios, load_scenarios, random_scenarios, suite
 
+pytestmark = pytest.mark.slow  # flies whole suites of episodes: in make test, not the unit tier
+
 ROOT = Path(__file__).resolve().parents[2]
 POLICIES = ROOT / "deploy" / "policies"
 SCENARIOS = ROOT / "envs" / "ship" / "suites"

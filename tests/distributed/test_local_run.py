@@ -36,6 +36,7 @@ SMALL = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(300)  # about 20 s of one core
 def test_pendulum_learns_in_one_process_and_its_checkpoint_evaluates(tmp_path, capsys) -> None:
     run_dir = tmp_path / "run"

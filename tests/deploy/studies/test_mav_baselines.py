@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import pytest
+
 from deploy.studies.mav_baselines import free_flight_hold
 from envs.mav.config import PER_STEP_CAST
+
+pytestmark = pytest.mark.slow  # flies whole suites of episodes: in make test, not the unit tier
 
 
 def test_pd_holds_free_flight_at_50_hz_but_not_at_5_hz_in_the_older_cast():

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
+
 from deploy.studies.ship_baselines import passing_openings
 from envs.ship.baselines import HoldRudder
 from envs.ship.scenarios import Point, Scenario, Start
+
+pytestmark = pytest.mark.slow  # flies whole suites of episodes: in make test, not the unit tier
 
 OA = "tether/Ship-ObstacleAvoidance-v0"
 KWARGS = {"max_episode_steps": 120, "ship": {"control_period_s": 5.0}, "obstacles": {"range_m": 1500.0}}
