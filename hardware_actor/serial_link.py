@@ -15,9 +15,10 @@ firmware. It reads every telemetry frame and latches a fault, after which only i
 - ``estop``: the e-stop callable is raised (polled every keepalive period, so a stop reaches the PPM
   within one keepalive period, whatever the control loop does).
 
-The link starts latched (``not_armed``); :meth:`rearm` clears the latch from idle once the firmware
-acknowledges an idle frame out of failsafe (the firmware's own latch is released only by a frame at its
-failsafe pose). Times are rig seconds (:class:`hardware_actor.clock.RigClock`).
+The link starts latched (``not_armed``); :meth:`rearm` waits for live telemetry (a re-arm before the
+firmware's first report would trip ``telemetry_lost`` at once) and clears the latch from idle once the
+firmware acknowledges an idle frame out of failsafe (the firmware's own latch is released only by a
+frame at its failsafe pose). Times are rig seconds (:class:`hardware_actor.clock.RigClock`).
 """
 
 from __future__ import annotations
@@ -117,17 +118,21 @@ class SerialLink:
             return self._latest if ok else None
 
     def rearm(self, timeout_s: float = 1.0) -> bool:
-        """Clear the latch from idle: send idle and wait (rig seconds) until the firmware acknowledges it
-        out of failsafe. Returns False (still latched, with the reason) if it does not in time, or at once
-        while the e-stop is raised."""
+        """Clear the latch from idle: wait for live telemetry, send idle and wait (``timeout_s`` rig seconds
+        in all) until the firmware acknowledges it out of failsafe. Returns False (still latched, with the
+        reason) if it does not in time, or at once while the e-stop is raised."""
         with self._cond:
             if self.estop():
                 self._latch("estop")
                 return False
+            deadline = self.clock.now() + timeout_s
+            if not self._cond.wait_for(self._telemetry_live, self.clock.wall(timeout_s)):
+                return False  # no live link to re-arm (none yet, or a cut cable): stays latched
             self.fault, self._setpoint, self._setpoint_at = None, self.idle, self.clock.now()
             seq = self._armed_seq = self._send_locked()
             ok = self._cond.wait_for(
-                lambda: self.fault is None and self._acked(seq), self.clock.wall(timeout_s)
+                lambda: self.fault is None and self._acked(seq),
+                self.clock.wall(deadline - self.clock.now()),
             )
             if not ok and self.fault is None:
                 self._latch(NOT_ARMED)
@@ -141,6 +146,9 @@ class SerialLink:
         self._stop.set()
         self._thread.join(timeout=1.0)
         self.port.close()
+
+    def _telemetry_live(self) -> bool:
+        return self.clock.now() - self._telemetry_at <= self.telemetry_timeout_s
 
     def _acked(self, seq: int) -> bool:
         t = self._latest
