@@ -527,6 +527,7 @@ class Trainer:
             raise
         finally:
             log.info("stopping (%s)", self.stop_reason)
+            snapshot = self._final_snapshot(env_steps, snapshot)
             self._shutdown(progress)
             if previous_sigterm is not None:
                 signal.signal(signal.SIGTERM, previous_sigterm)
@@ -534,6 +535,13 @@ class Trainer:
             write_summary(self.summary)
         out = {**snapshot, "env_steps": env_steps, "updates": self.updates, "run_dir": str(self.run_dir)}
         return {**out, "gone": self.gone}
+
+    def _final_snapshot(self, env_steps: int, last: dict[str, Any]) -> dict[str, Any]:
+        """The figures as the run ends, not as of the last status line (``last`` if a remote is gone)."""
+        if self.gone:
+            return last
+        rates = (last.get("env_steps_per_s", 0.0), last.get("updates_per_s", 0.0))
+        return self._snapshot(env_steps, time.monotonic(), *rates)
 
     def _shutdown(self, progress: Progress) -> None:
         now = time.monotonic()

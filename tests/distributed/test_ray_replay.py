@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -160,9 +162,14 @@ def test_a_sim_actor_acts_on_while_its_weight_store_is_gone_and_takes_the_next_w
     publish(store, task.task_name, PolicyWeights(2, params), timeout_s=30)
     weights._request = store.get_if_newer.remote(task.task_name, 1)
     ray.get(weights._request, timeout=30)  # answered (an offer of v2), not yet read by the actor
-    ray.kill(store, no_restart=True)
-    with pytest.raises(ray.exceptions.RayActorError):  # gone for good: every later poll fails
-        ray.get(store.versions.remote(), timeout=30)
+    ray.kill(store, no_restart=True)  # asynchronous: a call sent just after may still be answered
+    deadline = time.monotonic() + 30
+    while True:  # gone for good: from the first failed call on, every later poll fails
+        try:
+            ray.get(store.versions.remote(), timeout=30)
+        except ray.exceptions.RayActorError:
+            break
+        assert time.monotonic() < deadline, "the killed weight store still answers"
     before = actor.loop.env_steps
     for _ in range(20):
         actor.step()  # must not raise: a failed poll costs that poll only

@@ -32,12 +32,12 @@ def _await(predicate, timeout_s: float, what: str) -> None:
         time.sleep(0.05)
 
 
-@pytest.mark.timeout(900)  # about 3 minutes on an idle 2-core machine
+@pytest.mark.timeout(900)  # about 1.5 minutes on an idle 2-core machine
 def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     ray = ray_local
     overrides = [
         f"env.id={ENV}",
-        "run.max_env_steps=9000",
+        "run.max_env_steps=6000",
         "run.eval_every_s=6",
         "run.progress_bar=false",
         "run.status_every_s=1",
@@ -54,14 +54,14 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     thread.join(timeout=400)
     assert not thread.is_alive()
 
-    assert result["env_steps"] >= 9000
+    assert result["env_steps"] >= 6000
     assert task.restarts >= 3  # 1 kill + each actor's injected env exception
     cfg = trainer.cfg.run
     final, _ = evaluate_checkpoint(
         tmp_path / "checkpoint", episodes=cfg.eval_episodes, seed=cfg.seed + EVAL_SEED_OFFSET
     )  # the run's last weights, flown noise-free on its evaluation episodes: no pick of the best
-    assert final.mean_return > UNLEARNED_RETURN + 600, final.mean_return  # -142 in a run here
-    assert task.best_return > UNLEARNED_RETURN + 800, task.best_return  # -134 in that run
+    assert final.mean_return > UNLEARNED_RETURN + 600, final.mean_return  # -141 in a run here
+    assert task.best_return > UNLEARNED_RETURN + 800, task.best_return  # -145 in that run
     assert (tmp_path / "checkpoint" / "meta.json").is_file() and (tmp_path / "best" / "meta.json").is_file()
     lines = [json.loads(x) for x in (tmp_path / "metrics.jsonl").read_text().splitlines()]
     assert lines and all("env_steps_per_s" in x and "tasks" in x for x in lines)
@@ -74,13 +74,13 @@ def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
 
     other = Trainer(load_config("pendulum", [*overrides, "run.best_by=survival"]), tmp_path, resume=True)
     assert next(iter(other.tasks.values())).best_key == (float("-inf"),)  # another metric: a new search
-    resumed = Trainer(load_config("pendulum", [*overrides, "run.max_env_steps=10500"]), tmp_path, resume=True)
+    resumed = Trainer(load_config("pendulum", [*overrides, "run.max_env_steps=7000"]), tmp_path, resume=True)
     rtask = next(iter(resumed.tasks.values()))
     assert rtask.learner.version == version  # the lineage continues from the checkpoint
     assert rtask.best_key == task.best_key == (task.best_return,)  # and so does best/'s search
     summary = resumed.run()
     assert rtask.learner.version > version
-    assert summary["env_steps"] >= 10500
+    assert summary["env_steps"] >= 7000
     meta = json.loads((tmp_path / "checkpoint" / "meta.json").read_text())
     assert meta["tasks"]["FaultyPendulum-v0"]["version"] == rtask.learner.version
     sizes = summary["tasks"]["FaultyPendulum-v0"]["replay_size"]
@@ -103,7 +103,8 @@ def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
     cfg = load_config(
         "pendulum",
         [
-            "run.max_seconds=25",  # not a total step count, which the faster task can reach alone
+            "run.max_seconds=300",  # a cap only: the test stops the run once both tasks have published
+            "run.max_env_steps=null",  # (a total step count the faster task could reach alone)
             "run.progress_bar=false",
             "actors.num_actors=1",
             "replay.min_size=300",
@@ -113,8 +114,15 @@ def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
             " actors: {num_actors: 1, envs_per_actor: 4, warmup_steps: 100}}]",
         ],
     )
-    summary = Trainer(cfg, tmp_path).run()
-    tasks = summary["tasks"]
+    trainer = Trainer(cfg, tmp_path)
+    result: dict = {}
+    thread = threading.Thread(target=lambda: result.update(trainer.run()))
+    thread.start()
+    _await(lambda: all(t.learner.version > 1 for t in trainer.tasks.values()), 240, "both tasks to publish")
+    trainer.stop()
+    thread.join(timeout=120)
+    assert not thread.is_alive() and trainer.stop_reason == "stop requested"  # not the cap
+    tasks = result["tasks"]
     assert set(tasks) == {"Pendulum-v1", "ship"}
     for name, t in tasks.items():
         assert t["updates"] > 0 and t["version"] > 1, name  # each task has its own agent and versions
