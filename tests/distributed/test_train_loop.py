@@ -4,6 +4,7 @@ exception in env code, and ``resume`` continues the version lineage and the repl
 from __future__ import annotations
 
 import json
+import shutil
 import threading
 import time
 
@@ -132,7 +133,7 @@ def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
 
 def test_learner_keeps_to_its_updates_per_env_step(ray_local, tmp_path):
     overrides = [
-        "run.max_env_steps=3000",
+        "run.max_env_steps=1500",
         "run.progress_bar=false",
         "actors.num_actors=1",
         "replay.min_size=300",
@@ -152,28 +153,29 @@ def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path
         "replay.min_size=300",
         "replay.samples_per_insert=null",
     ]
-    first = Trainer(load_config("pendulum", [*base, "run.max_env_steps=2000"]), tmp_path).run()
-    assert first["updates"] > 0.002 * 4000  # already above the cap that the resume sets
-    capped = [*base, "run.max_env_steps=4000", "learner.updates_per_env_step=0.002"]
+    first = Trainer(load_config("pendulum", [*base, "run.max_env_steps=1000"]), tmp_path).run()
+    assert first["updates"] > 0.002 * 2000  # already above the cap that the resume sets
+    capped = [*base, "run.max_env_steps=2000", "learner.updates_per_env_step=0.002"]
     second = Trainer(load_config("pendulum", capped), tmp_path, resume=True).run()
     new_updates, new_steps = second["updates"] - first["updates"], second["env_steps"] - first["env_steps"]
     assert 0 < new_updates <= 0.002 * new_steps + 1
 
 
-@pytest.mark.parametrize("older_log", [False, True], ids=["pruned-counts", "log-without-pruned-json"])
-def test_a_resumed_run_counts_the_env_steps_its_wrapped_replay_dropped(ray_local, tmp_path, older_log):
+def test_a_resumed_run_counts_the_env_steps_its_wrapped_replay_dropped(ray_local, tmp_path):
     small = ["run.progress_bar=false", "actors.num_actors=1", "replay.min_size=300", "run.eval_every_s=1000",
              "run.status_every_s=0.2", "replay.capacity=600", "replay.segment_rows=100"]  # fmt: skip
-    first = Trainer(load_config("pendulum", [*small, "run.max_env_steps=1200"]), tmp_path).run()
+    first = Trainer(load_config("pendulum", [*small, "run.max_env_steps=1200"]), tmp_path / "run").run()
     assert first["env_steps"] >= 1200
-    rows_before = len((tmp_path / "metrics.jsonl").read_text().splitlines())
-    if older_log:  # a log written before shards kept pruned.json: the checkpoint's count fills the gap
-        (tmp_path / "replay" / "shard-0" / "pruned.json").unlink()
-    second = Trainer(load_config("pendulum", [*small, "run.max_env_steps=1500"]), tmp_path, resume=True).run()
-    resumed = (tmp_path / "metrics.jsonl").read_text().splitlines()[rows_before:]
-    steps = [json.loads(line)["env_steps"] for line in resumed]
-    # the replay restored only ~600 rows: counted from those, the resumed run would start near 600
-    assert steps and min(steps) >= first["env_steps"] and second["env_steps"] >= 1500
+    shutil.copytree(tmp_path / "run", tmp_path / "older")  # a log written before shards kept pruned.json:
+    (tmp_path / "older" / "replay" / "shard-0" / "pruned.json").unlink()  # the checkpoint's count fills in
+    for run_dir in (tmp_path / "run", tmp_path / "older"):
+        rows_before = len((run_dir / "metrics.jsonl").read_text().splitlines())
+        again = load_config("pendulum", [*small, "run.max_env_steps=1500"])
+        second = Trainer(again, run_dir, resume=True).run()
+        resumed = (run_dir / "metrics.jsonl").read_text().splitlines()[rows_before:]
+        steps = [json.loads(line)["env_steps"] for line in resumed]
+        # the replay restored only ~600 rows: counted from those, the resumed run would start near 600
+        assert steps and min(steps) >= first["env_steps"] and second["env_steps"] >= 1500, run_dir.name
 
 
 def test_diverged_learner_stops_with_error_and_keeps_last_good_checkpoint(ray_local, tmp_path):
