@@ -1,4 +1,4 @@
-"""Mocap in: datagram validation, the UDP source under fuzzing, and the real ROS 1 path."""
+"""Mocap in: the UDP source under fuzzing and the real ROS 1 path (the datagram: test_hw_mocap_wire)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import msgpack
 import pytest
 
 from hardware_actor.mocap.udp_source import UdpMocapSource
-from hardware_actor.mocap.wire import MocapFrame, MocapFrameError, decode, encode
+from hardware_actor.mocap.wire import MocapFrame, encode
 from hardware_actor.ros_bridge.common import load_config
 from hardware_actor.ros_bridge.launch import RosCore, free_port
 
@@ -22,31 +22,6 @@ def frame(seq: int, stamp: float | None = None) -> MocapFrame:
     return MocapFrame(
         seq, 100.0 + 0.01 * seq if stamp is None else stamp, tuple(seq + i / 100 for i in range(19))
     )
-
-
-def test_roundtrip() -> None:
-    assert decode(encode(frame(3))) == frame(3)
-
-
-@pytest.mark.parametrize(
-    ("payload", "reason"),
-    [
-        (b"\xc1", "undecodable"),
-        (msgpack.packb([1, 2, 3]), "schema"),
-        (msgpack.packb({"v": 2, "seq": 0, "t": 1.0, "x": [0.0] * 19}), "version"),
-        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 18}), "schema"),
-        (msgpack.packb({"v": 1, "seq": -1, "t": 1.0, "x": [0.0] * 19}), "schema"),
-        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 18 + ["a"]}), "schema"),
-        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 18 + [math.nan]}), "non_finite"),
-        (msgpack.packb({"v": 1, "seq": 0, "t": math.inf, "x": [0.0] * 19}), "non_finite"),
-        (msgpack.packb({"v": 1, "seq": 0, "t": 1.0, "x": [0.0] * 19, "extra": 1}), "schema"),
-        (b"\x00" * 600, "too_large"),
-    ],
-)
-def test_malformed_datagrams_name_the_reason(payload: bytes, reason: str) -> None:
-    with pytest.raises(MocapFrameError) as err:
-        decode(payload)
-    assert err.value.reason == reason
 
 
 def _send_until(source: UdpMocapSource, datagrams: list[bytes], want: int, timeout: float = 10.0) -> None:
