@@ -11,6 +11,7 @@ from envs.mav.envelope import ActionEnvelope
 
 ENVELOPE = ActionEnvelope()
 IDLE = np.array([1100.0, 1100.0, 1500.0, 1500.0])
+POSITIVE = "^max_step_us and max_rate_us_per_s must be positive$"
 
 
 @pytest.mark.parametrize(
@@ -41,6 +42,14 @@ def test_a_motor_holds_one_command_before_it_reverses_a_servo_need_not() -> None
     np.testing.assert_array_equal(held, [1300.0, 1700.0, 1300.0, 1700.0])  # after the hold, they may
 
 
+def test_a_motor_that_moved_one_microsecond_still_holds_before_reversing() -> None:
+    prev = np.full(4, 1500.0)
+    out = ENVELOPE.limit(
+        prev, np.array([1.0, -1.0, 0.0, 0.0]), np.array([1300.0, 1700.0, 1300.0, 1700.0]), 0.2
+    )
+    np.testing.assert_array_equal(out, [1500.0, 1500.0, 1300.0, 1700.0])
+
+
 def test_the_motor_channels_are_configurable() -> None:
     env = ActionEnvelope(motor_channels=(2,))
     out = env.limit(np.full(4, 1500.0), np.full(4, 100.0), np.full(4, 1400.0), 0.2)
@@ -68,9 +77,9 @@ def test_it_works_on_batches() -> None:
     [
         ({"ppm_min_us": 1900, "ppm_max_us": 1100}, "ppm_min_us 1900 must be below ppm_max_us 1100"),
         ({"ppm_min_us": 1500, "ppm_max_us": 1500}, "ppm_min_us 1500 must be below ppm_max_us 1500"),
-        ({"max_step_us": 0.0}, "must be positive"),
-        ({"max_rate_us_per_s": -1.0}, "must be positive"),
-        ({"max_rate_us_per_s": 0.0}, "must be positive"),
+        ({"max_step_us": 0.0}, POSITIVE),
+        ({"max_rate_us_per_s": -1.0}, POSITIVE),
+        ({"max_rate_us_per_s": 0.0}, POSITIVE),
         ({"motor_channels": (4,)}, r"motor_channels \(4,\) must name channels 0..3"),
         ({"motor_channels": (0, -1)}, r"motor_channels \(0, -1\) must name channels 0..3"),
     ],

@@ -64,6 +64,21 @@ def test_malformed_datagrams_name_the_reason(payload: bytes, reason: str) -> Non
     assert err.value.reason == reason
 
 
+@pytest.mark.parametrize(
+    ("payload", "text"),
+    [
+        (b"\x00" * 513, "too_large: 513 > 512 bytes"),
+        (b"\xc1", "undecodable: FormatError"),
+        (msgpack.packb(1) + b"\x00", "undecodable: ExtraData"),
+        (datagram(v="1"), "version: '1'"),
+    ],
+)
+def test_the_error_text_names_the_offending_size_exception_or_version(payload: bytes, text: str) -> None:
+    with pytest.raises(MocapFrameError) as err:
+        decode(payload)
+    assert str(err.value) == text
+
+
 def test_the_error_text_leads_with_its_reason() -> None:
     assert str(MocapFrameError("schema", "seq must be a non-negative int")) == (
         "schema: seq must be a non-negative int"
