@@ -165,7 +165,6 @@ class SafetyLayer:
             self.interventions[f"trip:{reason}"] += 1
             log.warning("safety trip: %s -> idle", reason)
         self._ppm = np.asarray(self.limits.neutral, np.float64)
-        self._delta = np.zeros(4)
         return SafetyVerdict(False, self.ppm, self.tripped)
 
     def filter(
