@@ -99,12 +99,12 @@ def test_nan_loss_raises_before_the_step():
 
 def test_publish_refuses_non_finite_weights_and_keeps_version():
     learner = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8)))
-    assert learner.publish().version == 1
+    assert [learner.publish().version for _ in range(2)] == [1, 2]
     with torch.no_grad():
         next(learner.actor.parameters())[0, 0] = float("inf")
     with pytest.raises(FloatingPointError, match="not finite"):
         learner.publish()
-    assert learner.version == 1
+    assert learner.version == 2
 
 
 def test_state_dict_round_trip_restores_everything():
@@ -170,3 +170,110 @@ def test_objective_heads_have_their_own_targets_and_the_actor_climbs_the_weighte
     assert result.critic_loss == pytest.approx(np.mean(((q - y) ** 2).sum(1)), rel=1e-5)
     assert result.actor_loss == pytest.approx(-np.mean(q_pi @ np.array(weights)), rel=1e-4)
     np.testing.assert_allclose(result.td_abs, np.abs((q - y) @ np.array(weights)), rtol=1e-5)
+
+
+def _flat(params) -> torch.Tensor:
+    return torch.cat([p.detach().reshape(-1) for p in params])
+
+
+def test_the_default_seed_is_zero():
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8))
+    default, zero, one = (
+        _flat(DDPGLearner(3, 2, cfg, **s).actor.parameters()) for s in ({}, {"seed": 0}, {"seed": 1})
+    )
+    assert torch.equal(default, zero) and not torch.equal(default, one)
+
+
+def test_networks_weights_and_batches_live_on_the_configured_device():
+    learner = DDPGLearner(
+        3, 2, AgentConfig(algo="td3", actor_hidden=(8,), critic_hidden=(8, 8), device="meta")
+    )
+    nets = (learner.actor, learner.critics, learner.actor_target, learner.critics_target)
+    assert {p.device.type for net in nets for p in net.parameters()} == {"meta"}
+    assert learner.reward_weights.device.type == "meta"
+    assert {t.device.type for t in learner._tensors(_batch())} == {"meta"}
+
+
+def test_integer_objective_weights_act_as_their_floats():
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8))
+    b = _batch(reward=np.random.default_rng(1).standard_normal((4, 2)).astype(np.float32))
+    as_int, as_float = (DDPGLearner(3, 2, cfg, reward_weights=w).update(b) for w in ([2, 1], [2.0, 1.0]))
+    assert as_int.critic_loss == as_float.critic_loss and as_int.actor_loss == as_float.actor_loss
+
+
+def test_every_critic_takes_the_action_at_the_configured_layer():
+    for layer in (0, 1):
+        cfg = AgentConfig(algo="td3", actor_hidden=(8,), critic_hidden=(8, 8), critic_action_layer=layer)
+        learner = DDPGLearner(3, 2, cfg)
+        critics = (*learner.critics, *learner.critics_target)
+        assert [c.action_layer for c in critics] == [layer] * 4
+        assert [c.layers[layer].in_features for c in critics] == [(3 if layer == 0 else 8) + 2] * 4
+
+
+def test_the_first_adam_step_moves_each_weight_by_at_most_its_learning_rate():
+    """Adam's first step is ``lr * g / (|g| + eps)``: ``lr`` for every weight with a non-tiny gradient."""
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8), actor_lr=2e-5, critic_lr=3e-4)
+    learner = DDPGLearner(3, 2, cfg)
+    actor0, critic0 = _flat(learner.actor.parameters()), _flat(learner.critics.parameters())
+    learner.update(_batch())
+    for after, before, lr in ((learner.actor, actor0, 2e-5), (learner.critics, critic0, 3e-4)):
+        step = (_flat(after.parameters()) - before).abs()
+        assert step.max().item() == pytest.approx(lr, rel=1e-2) and (step <= lr * 1.01).all()  # float32 ulps
+
+
+def test_critic_weight_decay_pulls_every_weight_towards_zero():
+    """With a decay that dwarfs the TD gradient, Adam's first step is ``-lr * sign(theta)`` per weight."""
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8), critic_lr=1e-4, critic_weight_decay=1e6)
+    learner = DDPGLearner(3, 2, cfg)
+    before = _flat(learner.critics.parameters())
+    learner.update(_batch())
+    big = before.abs() > 1e-2
+    assert big.sum() > 50
+    torch.testing.assert_close(
+        _flat(learner.critics.parameters())[big], before[big] - 1e-4 * before[big].sign()
+    )
+
+
+def _grad_norm(module: torch.nn.Module) -> float:
+    return torch.linalg.vector_norm(torch.cat([p.grad.reshape(-1) for p in module.parameters()])).item()
+
+
+def test_gradients_are_clipped_to_the_configured_norm_per_network():
+    def run(clip: float | None) -> tuple[float, float]:
+        cfg = AgentConfig(
+            actor_hidden=(8,), critic_hidden=(8, 8), critic_warmup_updates=1, grad_clip_norm=clip
+        )
+        learner = DDPGLearner(3, 2, cfg)
+        learner.update(_batch())  # critic only (warm-up)
+        critic = _grad_norm(learner.critics)
+        learner.update(_batch())
+        return critic, _grad_norm(learner.actor)
+
+    assert min(run(None)) > 1e-2  # unclipped, both norms are well above the limit
+    assert run(1e-3) == pytest.approx((1e-3, 1e-3), rel=1e-3)
+
+
+def test_a_non_finite_actor_loss_raises_naming_the_actor_before_its_step():
+    learner = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8)))
+    with torch.no_grad():
+        learner.actor.net[0].weight[0, 0] = float("nan")  # the target actor, a copy, stays finite
+    before = _flat(learner.actor.parameters())
+    with pytest.raises(FloatingPointError, match="actor loss is nan"):
+        learner.update(_batch())
+    torch.testing.assert_close(_flat(learner.actor.parameters()), before, equal_nan=True)
+
+
+def test_check_finite_names_the_first_diverged_parameter():
+    learner = DDPGLearner(3, 2, AgentConfig(algo="td3", actor_hidden=(8,), critic_hidden=(8, 8)))
+    learner.update(_batch())
+    learner.check_finite()  # all finite: no error
+    with torch.no_grad():
+        learner.critics[1].out.bias[0] = float("inf")
+    with pytest.raises(
+        FloatingPointError, match=r"^critic parameter '1\.out\.bias' is not finite at update 1$"
+    ):
+        learner.check_finite()
+    with torch.no_grad():
+        learner.actor.net[0].weight[2, 1] = float("nan")
+    with pytest.raises(FloatingPointError, match=r"^actor parameter 'net\.0\.weight' is not finite"):
+        learner.check_finite()

@@ -123,6 +123,7 @@ def test_td3_target_is_the_twin_minimum_at_the_clipped_smoothed_action(fixed_noi
     expected = sum(np.mean(IS_WEIGHTS * (qc - y) ** 2) for qc in q)  # both critics, PER-weighted
     assert result.critic_loss == pytest.approx(expected, rel=1e-5)
     np.testing.assert_allclose(result.td_abs, np.abs(q[0] - y), rtol=1e-5)  # priorities: unweighted
+    assert result.td_abs.dtype == np.float32
     assert result.mean_q == pytest.approx(q[0].mean(), rel=1e-5)
 
 
