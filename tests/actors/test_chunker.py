@@ -106,3 +106,92 @@ def test_the_acting_loops_reset_hands_back_what_the_cut_episodes_held():
     assert rows == 8 and all(b.truncated.all() for b in pending)  # every step, each in exactly one row
     assert sum(len(b) for b in pending) == 4  # the two open windows per env (steps 3 and 4)
     env.close()
+
+
+FIELDS = ("obs", "action", "reward", "next_obs", "terminated", "truncated", "discount", "policy_version")
+DTYPES = (np.float32, np.float32, np.float32, np.float32, np.bool_, np.bool_, np.float32, np.int64)
+
+
+class _Reference:
+    """The n-step windows written out per env with lists: the chunker's contract, one row at a time."""
+
+    def __init__(self, num_envs: int, gamma: float, n: int) -> None:
+        self.gamma, self.n = gamma, n
+        self.open: list[list[tuple]] = [[] for _ in range(num_envs)]  # (obs, action, reward, version)
+        self.last_next: list = [None] * num_envs
+
+    def _window(self, e: int, k: int, next_obs, terminated: bool, truncated: bool) -> tuple:
+        steps = self.open[e][k:]
+        obs, act, _, ver = steps[0]
+        ret = sum(self.gamma**j * r for j, (_, _, r, _) in enumerate(steps))
+        return obs, act, ret, next_obs, terminated, truncated, self.gamma ** len(steps), ver
+
+    def add(self, obs, act, rew, next_obs, term, trunc, ver) -> list[tuple]:
+        rows = []
+        for e in range(len(self.open)):
+            self.open[e].append((obs[e], act[e], rew[e], ver[e]))
+            self.last_next[e] = next_obs[e]
+            if len(self.open[e]) == self.n:
+                rows.append(self._window(e, 0, next_obs[e], term[e], trunc[e]))
+                self.open[e].pop(0)
+            if term[e] or trunc[e]:
+                rows += [self._window(e, k, next_obs[e], term[e], trunc[e]) for k in range(len(self.open[e]))]
+                self.open[e] = []
+        return rows
+
+    def cut(self) -> list[tuple]:
+        rows = [
+            self._window(e, k, self.last_next[e], False, True)
+            for e, o in enumerate(self.open)
+            for k in range(len(o))
+        ]
+        self.open = [[] for _ in self.open]
+        return rows
+
+
+def _key(row: tuple) -> float:
+    return float(row[0][0])
+
+
+def _assert_same_rows(batches: list, expected: list[tuple]) -> None:
+    """``batches`` hold exactly ``expected``, in any order (the first obs entry names the env and step)."""
+    got = sorted((tuple(getattr(b, k)[i] for k in FIELDS) for b in batches for i in range(len(b))), key=_key)
+    want = sorted(expected, key=_key)
+    assert len(got) == len(want)
+    for g, w in zip(got, want, strict=True):
+        for k, gv, wv in zip(FIELDS, g, w, strict=True):
+            np.testing.assert_allclose(gv, wv, rtol=1e-6, atol=1e-6, err_msg=k)
+
+
+@pytest.mark.parametrize("reward_dim", [0, 2])
+def test_random_episodes_match_the_per_env_reference(reward_dim: int):
+    """Three envs, random terminations and truncations, per-env versions, a cut and a flush: each batch
+    holds exactly the windows the reference emitted since the last one, as soon as there are ``chunk``."""
+    num_envs, n, gamma, chunk = 3, 3, 0.9, 4
+    rng = np.random.default_rng(reward_dim)
+    c = TransitionChunker(num_envs, 2, 2, gamma=gamma, n_step=n, chunk_size=chunk, source="real",
+                          actor_id="r1", reward_dim=reward_dim)  # fmt: skip
+    ref = _Reference(num_envs, gamma, n)
+    expected: list[tuple] = []
+    for t in range(61):
+        obs = np.stack([[1000 * e + t, rng.normal()] for e in range(num_envs)])
+        act = rng.uniform(-1, 1, (num_envs, 2))
+        rew = rng.normal(size=(num_envs, reward_dim) if reward_dim else num_envs)
+        nxt = obs + rng.normal(size=obs.shape)
+        term, trunc = rng.random(num_envs) < 0.12, rng.random(num_envs) < 0.08
+        ver = rng.integers(0, 100, num_envs)
+        expected += ref.add(obs, act, rew, nxt, term, trunc, ver)
+        batches = c.add(obs, act, rew, nxt, term, trunc, ver)
+        if t in (30, 60):  # an env error (a cut) mid-way, the end of the run (a flush) at the end
+            expected += ref.cut() if t == 30 else []
+            batches += c.cut_episodes() if t == 30 else c.flush()
+        elif len(expected) < chunk:  # a batch waits for chunk rows
+            assert batches == []
+            continue
+        assert len(batches) <= 2 and all((b.source, b.actor_id) == ("real", "r1") for b in batches)
+        for b in batches:
+            assert tuple(getattr(b, k).dtype for k in FIELDS) == tuple(map(np.dtype, DTYPES))
+            b.validate(2, 2, reward_dim)
+        _assert_same_rows(batches, expected)
+        expected = []
+    assert c.flush() == [] and expected == []
