@@ -46,8 +46,9 @@ bench: $(STAMP)
 	$(VENV)/bin/python -m deploy.bench.mav_env
 	$(VENV)/bin/python -m deploy.bench.ship_env
 
-# mutation testing (mutmut) of learner/ddpg.py, hardware_actor/safety.py and envs/mav/envelope.py: a score per
-# module; a survivor judged equivalent is listed, with its reason, in tests/mutation_equivalents.txt.
+# mutation testing (mutmut) of learner/ddpg.py, hardware_actor/safety.py, envs/mav/envelope.py,
+# actors/chunker.py and learner/records.py: a score per module; a survivor judged equivalent is listed, with
+# its reason, in tests/mutation_equivalents.txt.
 # ARGS narrows it, e.g. ARGS='--max-children 1 "hardware_actor.safety*"'
 .PHONY: mutation
 mutation: $(STAMP)

@@ -185,6 +185,7 @@ def test_the_default_seed_is_zero():
 
 
 def test_networks_weights_and_batches_live_on_the_configured_device():
+    """``meta`` stands in for a GPU on a CPU-only machine: its tensors hold no data but know their device."""
     learner = DDPGLearner(
         3, 2, AgentConfig(algo="td3", actor_hidden=(8,), critic_hidden=(8, 8), device="meta")
     )
