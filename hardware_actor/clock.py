@@ -6,6 +6,9 @@ take minutes instead of hours; the actor must then run on the same scale. :class
 the mocap stamps advance at the rate its clock expects before it flies, so an actor set faster than
 real time refuses a real rig (its Vicon stamps in wall time) instead of slewing the PPM ``time_scale``
 times too fast.
+
+The rig's timing logic (the serial link's guard, :class:`RigEnv`'s periods, the emulated firmware's
+millisecond clock) takes any :class:`Clock`, so a test can run it on a clock it advances by hand.
 """
 
 from __future__ import annotations
@@ -14,6 +17,28 @@ import math
 import threading
 import time
 from dataclasses import dataclass
+from typing import Protocol
+
+
+class Clock(Protocol):
+    """What the rig's timing logic asks of a clock: rig seconds now, their wall length, sleep, wait."""
+
+    @property
+    def time_scale(self) -> float:
+        """Rig seconds per wall second."""
+        ...
+
+    def now(self) -> float:
+        """A monotonic rig time (s); only differences mean anything."""
+        ...
+
+    def wall(self, rig_s: float) -> float:
+        """How many wall seconds ``rig_s`` rig seconds last."""
+        ...
+
+    def sleep(self, rig_s: float) -> None:
+        """Sleep ``rig_s`` rig seconds (nothing if negative)."""
+        ...
 
 
 @dataclass(frozen=True)

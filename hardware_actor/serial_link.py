@@ -18,7 +18,8 @@ firmware. It reads every telemetry frame and latches a fault, after which only i
 The link starts latched (``not_armed``); :meth:`rearm` waits for live telemetry (a re-arm before the
 firmware's first report would trip ``telemetry_lost`` at once) and clears the latch from idle once the
 firmware acknowledges an idle frame out of failsafe (the firmware's own latch is released only by a
-frame at its failsafe pose). Times are rig seconds (:class:`hardware_actor.clock.RigClock`).
+frame at its failsafe pose). Times are rig seconds (:class:`hardware_actor.clock.Clock`); each turn of
+the guard is one :meth:`SerialLink.poll`, so a test can step it on a clock it advances by hand.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from collections.abc import Callable
 
 import serial
 
-from hardware_actor.clock import REAL_TIME, RigClock
+from hardware_actor.clock import REAL_TIME, Clock
 from hardware_actor.serial_protocol import (
     FLAG_EVER_VALID,
     TYPE_TELEMETRY,
@@ -55,12 +56,13 @@ class SerialLink:
     """Owns the port (``url``: a device path, a pty, or any pyserial URL such as ``loop://``).
 
     ``idle`` is the firmware's failsafe pose (its re-arm frame); ``estop`` is polled by the guard.
+    ``guard`` False starts no guard thread: the caller steps :meth:`poll` itself.
     """
 
     def __init__(
-        self, url: str, *, clock: RigClock = REAL_TIME, idle: PPM = IDLE, keepalive_hz: float = 50.0,
+        self, url: str, *, clock: Clock = REAL_TIME, idle: PPM = IDLE, keepalive_hz: float = 50.0,
         telemetry_timeout_s: float = TELEMETRY_TIMEOUT_S, max_setpoint_age_s: float = 0.5,
-        estop: Callable[[], bool] = lambda: False, baudrate: int = 115200,
+        estop: Callable[[], bool] = lambda: False, baudrate: int = 115200, guard: bool = True,
     ) -> None:  # fmt: skip
         self.port = serial.serial_for_url(url, baudrate=baudrate, timeout=0)
         self.clock, self.idle = clock, idle
@@ -81,7 +83,8 @@ class SerialLink:
         self._cond = threading.Condition(self._lock)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._guard, name="serial-guard", daemon=True)
-        self._thread.start()
+        if guard:
+            self._thread.start()
 
     @property
     def keepalive_period_s(self) -> float:
@@ -144,7 +147,8 @@ class SerialLink:
             self._latch("closed")
             self._send_locked()
         self._stop.set()
-        self._thread.join(timeout=1.0)
+        if self._thread.is_alive():
+            self._thread.join(timeout=1.0)
         self.port.close()
 
     def _telemetry_live(self) -> bool:
@@ -205,13 +209,18 @@ class SerialLink:
         elif self._setpoint != self.idle and now - self._setpoint_at > self.max_setpoint_age_s:
             self._latch("control_stalled")
 
+    def poll(self) -> float:
+        """One turn of the guard: read the telemetry, latch a fault if one is due, send the keepalive if
+        one is due; returns the rig seconds to wait before the next turn."""
+        with self._lock:
+            self._read_locked()
+            if self.fault is None:
+                self._watch_locked()
+            if self.clock.now() - self._sent_at >= self.keepalive_s:
+                self._send_locked()
+            wait = self._sent_at + self.keepalive_s - self.clock.now()
+        return min(max(wait, 0.0), self.keepalive_s / 4)
+
     def _guard(self) -> None:
         while not self._stop.is_set():
-            with self._lock:
-                self._read_locked()
-                if self.fault is None:
-                    self._watch_locked()
-                if self.clock.now() - self._sent_at >= self.keepalive_s:
-                    self._send_locked()
-                wait = self._sent_at + self.keepalive_s - self.clock.now()
-            self.clock.sleep(min(max(wait, 0.0), self.keepalive_s / 4))
+            self.clock.sleep(self.poll())
