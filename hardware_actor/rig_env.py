@@ -5,7 +5,7 @@ the newest mocap frame. The observation, the PPM cast and the reward come from `
 layer limits every command to the action envelope the sim trains in, with the time since the last
 command. The serial link's guard (:mod:`hardware_actor.serial_link`) keeps the firmware fed between steps
 and latches a link fault or the e-stop to idle at once; the next step ends the episode on it. Periods and
-ages are in rig seconds (:class:`hardware_actor.clock.RigClock`: wall time on a real rig).
+ages are in rig seconds on the injected :class:`hardware_actor.clock.Clock` (wall time on a real rig).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from envs.mav.layout import ACT_DIM, MOCAP_DIM, OBS_DIM
 from envs.mav.normalise import ObservationNormaliser
 from envs.mav.ppm import PpmCast
 from envs.mav.tasks import GOALS
-from hardware_actor.clock import REAL_TIME, RigClock
+from hardware_actor.clock import REAL_TIME, Clock
 from hardware_actor.fences import task_fences
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.safety import Fence, SafetyLayer, SafetyLimits, command_dt, state_fault
@@ -88,7 +88,7 @@ class RigEnv(gym.Env):
         auto_reset: bool = False,
         estop: Callable[[], bool] = lambda: False,
         max_episode_steps: int | None = None,
-        clock: RigClock = REAL_TIME,
+        clock: Clock = REAL_TIME,
     ) -> None:
         goal_name, default_steps = ENV_IDS[env_id]
         self.cfg = config or MavConfig()
@@ -125,7 +125,8 @@ class RigEnv(gym.Env):
         latest = self.mocap.latest()
         if latest is None:
             return np.full(MOCAP_DIM, np.nan), float("inf")
-        return np.asarray(latest.frame.values), latest.age() * self.clock.time_scale
+        age = self.clock.now() - latest.received_at * self.clock.time_scale  # received_at: wall seconds
+        return np.asarray(latest.frame.values), age
 
     def _tick(self) -> float:
         """Sleep to the next deadline of the fixed-rate clock; return the overrun in rig seconds (>= 0)."""

@@ -11,7 +11,7 @@ from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
-from hardware_actor.clock import REAL_TIME, RigClock
+from hardware_actor.clock import REAL_TIME, Clock
 from hardware_actor.firmware.host import FirmwareCore
 from hardware_actor.serial_protocol import FRAME_LEN, SYNC, TYPE_COMMAND
 
@@ -41,7 +41,7 @@ class EmulatedArduino:
     the action envelope). The firmware's millisecond clock and the telemetry period run on ``clock``.
     """
 
-    def __init__(self, firmware_lib: Path, clock: RigClock = REAL_TIME) -> None:
+    def __init__(self, firmware_lib: Path, clock: Clock = REAL_TIME) -> None:
         self.core = FirmwareCore(firmware_lib)
         self.clock = clock
         self._master, slave = os.openpty()

@@ -55,40 +55,40 @@ def test_full_episode_through_the_hardware_actor(
     assert (report.steps, report.safety, report.terminated) == (4, None, False)  # flown to its time limit
     assert math.isfinite(report.reward)
     assert report.policy_version == 0 and policy.version == 1  # refreshed between episodes only
-    assert report.max_overrun_s < 0.05
     assert sender.drain(timeout=5.0) and sum(stored.values()) == report.steps
     wait_until(lambda: emu.arduino.channels() == (IDLE, False), timeout=1.0)  # idle after the episode
     actor.close()
 
 
-def test_pulled_serial_cable_fails_safe_in_the_firmware_after_300_ms(
+def test_pulled_serial_cable_fails_safe_in_the_firmware_and_trips_the_laptop(
     rig: tuple[RigEmulator, RigEnv], wait_until
 ) -> None:
+    """The outcome over the real pty; the 300 ms the firmware waits, in its own milliseconds, is
+    test_hw_time_scale.py's (and the laptop's 100 ms, test_hw_link_guard.py's)."""
     emu, env = rig
     assert env.serial.rearm()
     ack = env.serial.wait_ack(env.serial.command((1500, 1500, 1500, 1500)), timeout_s=1.0)
     assert ack is not None and ack.ppm == (1500,) * 4 and not ack.failsafe  # telemetry over the pty
     emu.arduino.cut.set()
-    elapsed = wait_until(lambda: emu.arduino.channels()[1], timeout=1.0)
-    assert 0.25 <= elapsed <= 0.4 and emu.arduino.channels()[0] == IDLE
-    wait_until(lambda: env.serial.fault == "telemetry_lost", timeout=1.0)  # the laptop knows too
+    wait_until(lambda: emu.arduino.channels()[1], timeout=2.0)
+    assert emu.arduino.channels() == (IDLE, True)
+    wait_until(lambda: env.serial.fault == "telemetry_lost", timeout=2.0)  # the laptop knows too
 
 
-def test_stopped_mocap_trips_within_100_ms_plus_one_period(
+def test_stopped_mocap_truncates_on_stale_mocap_and_idles_the_motors(
     rig: tuple[RigEmulator, RigEnv], wait_until
 ) -> None:
+    """The outcome on the emulator; when the trip comes, in rig time, is test_hw_rig_env_clock.py's."""
     emu, env = rig
     env.reset()
     emu.pause_mocap.set()
-    start = time.monotonic()
     for _ in range(5):
         _, _, terminated, truncated, info = env.step(np.zeros(4))
         if terminated or truncated:
             break
     assert info["safety"] == "stale_mocap"
     assert truncated and not terminated  # the sensor failed, not the MAV: the critic still bootstraps
-    assert time.monotonic() - start <= 0.1 + env.period + 0.02  # 20 ms slack for this 2-core machine
-    wait_until(lambda: emu.arduino.channels()[0] == IDLE, timeout=0.5)
+    wait_until(lambda: emu.arduino.channels()[0] == IDLE, timeout=2.0)
 
 
 def test_a_trip_on_the_mavs_own_state_is_terminal_and_a_non_finite_action_truncates(

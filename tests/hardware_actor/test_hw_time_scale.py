@@ -3,22 +3,28 @@ mocap on another clock (what protects a real rig from an actor set faster than r
 
 from __future__ import annotations
 
+import os
 import socket
 import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+import hardware_actor.clock
 from hardware_actor.clock import RigClock
+from hardware_actor.emulator.arduino import EmulatedArduino
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
 from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.mocap.wire import MocapFrame, encode
 from hardware_actor.rig_env import RigClockMismatch, RigEnv
 from hardware_actor.safety import SafetyLimits
 from hardware_actor.serial_link import SerialLink
+from hardware_actor.serial_protocol import encode_command
+from tests.hardware_actor.manual_clock import ManualClock
 
 pytestmark = pytest.mark.firmware
 IDLE = (1100, 1100, 1500, 1500)
@@ -47,41 +53,63 @@ def _close(mocap, emu, link, env) -> None:
     mocap.close()
 
 
-def test_an_episode_at_three_times_real_time_covers_the_same_rig_time_in_a_third_of_the_wall_time(
+def test_an_episode_at_three_times_real_time_flies_the_emulator_and_the_actor_on_one_clock(
     firmware_lib: Path,
 ) -> None:
     parts = mocap, _, _, env = _rig(firmware_lib, SCALE, SCALE)
     try:
         env.reset()
         assert env.clock_checked
-        first, t0 = mocap.latest(), time.monotonic()
+        first, t0 = mocap.latest(), env.clock.now()
         steps, done = 0, False
         while not done:
             _, _, terminated, truncated, info = env.step(THROTTLE_DOWN)
             steps, done = steps + 1, terminated or truncated
-        wall, last = time.monotonic() - t0, mocap.latest()
+        flown, last = env.clock.now() - t0, mocap.latest()
         assert steps == 15 and info["safety"] is None  # 3 rig seconds at 5 Hz, nothing tripped
+        assert flown >= (steps - 1) * env.period  # a period a step on the actor's clock (more on an overrun)
         rig_s = last.frame.stamp - first.frame.stamp  # the emulator's own clock, in its stamps
-        assert rig_s == pytest.approx(steps * env.period, rel=0.2)
-        assert wall < steps * env.period / 2  # real time would take 3 s
+        # the emulator's clock ran at the actor's rate: the spans differ by the two frames' ages, each under
+        # the 0.5 s that would have tripped stale_mocap (the wall's pace is the next test's, on the clock)
+        assert rig_s == pytest.approx(flown, rel=0.2)
     finally:
         _close(*parts)
 
 
-def test_the_firmware_watchdog_counts_rig_milliseconds(firmware_lib: Path, wait_until) -> None:
-    parts = _, emu, link, _ = _rig(firmware_lib, SCALE, SCALE)
+def test_a_three_times_clock_counts_three_rig_seconds_per_wall_second(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    waited: list[float | None] = []
+    wall = SimpleNamespace(monotonic=lambda: 10.0, time=lambda: 1000.0, sleep=waited.append)
+    monkeypatch.setattr(hardware_actor.clock, "time", wall)  # the clock's own view of the wall, only
+    clock = RigClock(SCALE)
+    assert (clock.now(), clock.stamp(), clock.wall(0.3)) == (30.0, 3000.0, pytest.approx(0.1))
+    clock.sleep(0.3)
+    clock.sleep(-1.0)  # a deadline already past: no sleep
+    event = SimpleNamespace(wait=lambda timeout: waited.append(timeout) or True)
+    assert clock.wait(event, 0.6) and clock.wait(event, None)
+    assert waited == [pytest.approx(0.1), pytest.approx(0.2), None]
+
+
+def test_the_emulated_firmware_watchdog_counts_milliseconds_of_the_rig_clock(
+    firmware_lib: Path, wait_until
+) -> None:
+    """On a manual clock the wall barely moves: the firmware fails safe on 300 ms of rig time after the
+    last frame it took, not at 299, however late the emulator's thread runs."""
+    clock = ManualClock()
+    arduino = EmulatedArduino(firmware_lib, clock)
+    port = os.open(arduino.slave_path, os.O_RDWR | os.O_NOCTTY)
     try:
-        assert link.rearm()
-        ack = link.wait_ack(link.command((1500, 1500, 1500, 1500)), timeout_s=1.0)
-        assert ack is not None and not ack.failsafe
-        emu.arduino.cut.set()
-        last_frame_at = emu.arduino.accepted[-1][0]  # wall time the firmware took the last command
-        wait_until(lambda: emu.arduino.channels()[1], timeout=1.0)
-        rig_s = (time.monotonic() - last_frame_at) * SCALE
-        assert 0.25 <= rig_s <= 0.6  # the 300 ms watchdog (as the 1 x test), 100 ms of wall time here
-        assert emu.arduino.channels()[0] == IDLE
+        os.write(port, encode_command(1, IDLE) + encode_command(2, (1500, 1500, 1500, 1500)))  # re-arm, fly
+        wait_until(lambda: arduino.accepted and arduino.accepted[-1][1] == 2, timeout=5.0)
+        arduino.cut.set()  # the cable pulled: the frame just taken is the last one
+        clock.sleep(0.2995)
+        assert arduino.channels() == ((1500, 1500, 1500, 1500), False)
+        clock.sleep(0.001)
+        assert arduino.channels() == (IDLE, True)
     finally:
-        _close(*parts)
+        arduino.close()
+        os.close(port)
 
 
 @pytest.mark.parametrize(("emulator_scale", "actor_scale"), [(1.0, SCALE), (SCALE, 1.0)])
