@@ -7,7 +7,9 @@ real firmware core, real UDP), flies a local policy through :class:`RigEnv` on i
   written to the serial port (the frame waits in the observation, then policy, safety layer, write);
 - mocap age: how old that frame already was when the observation was taken (the 100 Hz sampling phase);
 - obs -> out: observation to the write (inference and safety layer);
-- jitter: ``|interval - period|`` between consecutive steps' command frames.
+- jitter: ``|interval - period|`` between consecutive steps' command frames;
+- overrun: how late each step's tick came (``RigEnv``'s ``overrun_s``; the unit tests check only that
+  the fixed-rate clock reports and re-bases it, on a manual clock).
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ class Samples:
     age: list[float] = field(default_factory=list)
     obs_out: list[float] = field(default_factory=list)
     written: list[float] = field(default_factory=list)
+    overrun: list[float] = field(default_factory=list)
 
 
 class _Taps:
@@ -73,7 +76,8 @@ def _fly(steps: int, seed: int, firmware_lib: Path) -> tuple[Samples, float]:
         while len(out.written) < steps:
             frame, observed, sent = taps.frame, env._deadline, len(taps.writes)  # obs taken at that tick
             action = policy.act(obs[None])[0]
-            obs, _, terminated, truncated, _ = env.step(action)
+            obs, _, terminated, truncated, info = env.step(action)
+            out.overrun.append(info["overrun_s"])
             if frame is not None:
                 t = taps.writes[sent]  # this step's command (a trip may add an idle frame after it)
                 out.in_out.append(t - frame.received_at)
@@ -94,6 +98,7 @@ def table(samples: Samples, period: float) -> str:
         "mocap age": samples.age,
         "obs -> out": samples.obs_out,
         "jitter": jitter[np.isfinite(jitter)],
+        "overrun": samples.overrun,
     }
     lines = ["| measure | n | p50 ms | p99 ms | goal p99 ms |", "|---|---|---|---|---|"]
     for name, values in rows.items():

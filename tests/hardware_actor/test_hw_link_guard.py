@@ -153,3 +153,16 @@ def test_the_estop_reaches_the_ppm_within_one_keepalive_period(board: Board) -> 
     first_idle = next(t for t, f in board.sent if t >= raised_at and f.ppm == IDLE)
     assert first_idle - raised_at <= board.link.keepalive_period_s
     assert all(f.ppm == IDLE for t, f in board.sent if t >= first_idle)
+
+
+def test_a_150_ms_freeze_of_the_laptop_trips_nothing_and_the_keepalive_resumes_at_once(board: Board) -> None:
+    board.link.attach(estop=lambda: False, control_period_s=0.2)
+    board.link.command(FLY)
+    board.run(until=board.clock.now() + 0.1, report_every=0.05)
+    for _ in range(3):  # frozen (SIGSTOP) 150 ms: no guard turn while the board's reports wait in the port
+        board.clock.sleep(0.05)
+        board.report()
+    resumed = board.clock.now()
+    assert board.run(until=resumed + 0.1, report_every=0.05) is None  # the reports read before the watch
+    assert board.link.fault is None
+    assert [f.ppm for t, f in board.sent if t == resumed] == [FLY]  # the overdue keepalive, on resuming
