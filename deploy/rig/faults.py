@@ -6,6 +6,11 @@ checks the whole PPM trace the firmware put out against the action envelope
 (:func:`hardware_actor.emulator.ppm_trace.envelope_violations`) and the row's own expectation. The laptop
 stalls run the laptop as a separate process (``tether rig record``) that is frozen with SIGSTOP; the spool
 rows deliver into a real replay shard; the e-stop row stops a ``tether train`` flight.
+
+The emulated rows run rig time at ``TIME_SCALE`` (half) the wall's pace, laptop and emulator on one
+:class:`hardware_actor.clock.RigClock`: every threshold (the 100 ms of stale mocap and telemetry, the
+firmware's 300 ms) and every fault's duration holds in rig seconds as on the real rig, and a machine
+shared with other jobs has twice the wall time to keep up (at 1 x, the rows tripped at load ~10).
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ from hardware_actor.spool import SpoolRecord, SpoolSender, TransitionSpool
 from learner.batch import PolicyWeights
 
 TASK = "tether/MAV-StringClimb-v0"
+TIME_SCALE = 0.5  # rig seconds per wall second in the emulated rows
 STEPS = 12  # control steps per episode at the task's 5 Hz
 PERIOD_S = 0.2
 LIMITS = SafetyLimits()
@@ -97,7 +103,7 @@ def _check_trace(trace: list[PpmSample]) -> tuple[list[str], bool]:
 
 @contextmanager
 def _emulated(lib: Path, seed: int = 0, estop: Callable[[], bool] = lambda: False) -> Iterator[OpenRig]:
-    ports = RigPorts(emulate=True, firmware_lib=lib, seed=seed)
+    ports = RigPorts(emulate=True, firmware_lib=lib, seed=seed, time_scale=TIME_SCALE)
     with open_rig(ports, TASK, estop, max_episode_steps=STEPS) as rig:
         yield rig
 
@@ -161,7 +167,7 @@ def laptop_stall(stall_s: float) -> Callable[[Path, Path], Row]:
 
     def row(lib: Path, tmp: Path) -> Row:
         port = free_port()
-        with RigEmulator(EmulatorConfig(("127.0.0.1", port)), lib) as emu:
+        with RigEmulator(EmulatorConfig(("127.0.0.1", port), time_scale=TIME_SCALE), lib) as emu:
             cmd = [sys.executable, "-m", "deploy.rig.faults", "laptop", emu.arduino.slave_path, str(port)]
             laptop = subprocess.Popen(
                 cmd, cwd=REPO_ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -174,7 +180,7 @@ def laptop_stall(stall_s: float) -> Callable[[Path, Path], Row]:
             _wait(lambda: len(_armed_trace(list(emu.arduino.trace))) >= 8, 60.0, "the episode under way")
             stopped_at = emu.clock.now()
             os.kill(laptop.pid, signal.SIGSTOP)
-            time.sleep(stall_s)
+            emu.clock.sleep(stall_s)
             os.kill(laptop.pid, signal.SIGCONT)
             line, ended_at = lines.wait("episode 1:", 60.0)
             laptop.wait(timeout=30)
@@ -251,7 +257,7 @@ def cable_cut(lib: Path, tmp: Path) -> Row:
 
         def cut() -> None:
             arduino.cut.set()
-            threading.Timer(0.6, arduino.cut.clear).start()
+            threading.Timer(rig.emulator.clock.wall(0.6), arduino.cut.clear).start()
 
         reports = _fly(rig, tmp / "spool", episodes=2, hooks={6: cut})
         time.sleep(0.1)
@@ -455,7 +461,7 @@ def learner_unreachable(lib: Path, tmp: Path, outage_s: float = 2.0) -> Row:
         reports: list[EpisodeReport] = []
         second = threading.Thread(target=lambda: reports.append(actor.run_episode()))
         second.start()
-        time.sleep(outage_s)
+        rig.emulator.clock.sleep(outage_s)
         revived = rig.emulator.clock.now()
         learner.revive()
         second.join(timeout=30.0)
@@ -593,7 +599,10 @@ def laptop(serial: str, mocap_port: int) -> None:
     """The laptop of the stall rows: one :class:`Sway` episode on the real ports, the operator's go on
     stdin; prints ``episode 1: ...`` when it ends."""
     with open_rig(
-        RigPorts(serial=serial, mocap_port=mocap_port), TASK, lambda: False, max_episode_steps=STEPS
+        RigPorts(serial=serial, mocap_port=mocap_port, time_scale=TIME_SCALE),
+        TASK,
+        lambda: False,
+        max_episode_steps=STEPS,
     ) as rig:
         with tempfile.TemporaryDirectory(prefix="tether-faults-laptop-") as tmp:
             (report,) = _fly(rig, Path(tmp))

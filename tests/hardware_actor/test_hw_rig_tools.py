@@ -90,7 +90,7 @@ def test_stop_file_puts_the_ppm_at_failsafe_and_truncates_the_episode(
     stop_file = tmp_path / "STOP"
     env = RigEnv(
         "tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, estop=EStop(stop_file),
-        max_episode_steps=50,
+        max_episode_steps=50, limits=SafetyLimits(stale_s=0.5),  # a starved emulator must not trip it first
     )  # fmt: skip
     _, info = env.reset()  # the task's fences hold the emulated MAV hanging on its (randomised) string
     assert info["safety"] is None
