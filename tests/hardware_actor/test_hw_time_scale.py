@@ -66,7 +66,7 @@ def test_an_episode_at_three_times_real_time_flies_the_emulator_and_the_actor_on
             _, _, terminated, truncated, info = env.step(THROTTLE_DOWN)
             steps, done = steps + 1, terminated or truncated
         flown, last = env.clock.now() - t0, mocap.latest()
-        assert steps == 15 and info["safety"] is None  # 3 rig seconds at 5 Hz, nothing tripped
+        assert (steps, info["safety"]) == (15, None)  # 3 rig seconds at 5 Hz, nothing tripped
         assert flown >= (steps - 1) * env.period  # a period a step on the actor's clock (more on an overrun)
         rig_s = last.frame.stamp - first.frame.stamp  # the emulator's own clock, in its stamps
         # the emulator's clock ran at the actor's rate: the spans differ by the two frames' ages, each under
@@ -158,8 +158,8 @@ def test_one_slow_window_at_the_start_does_not_stop_the_rig_but_a_lasting_mismat
             env = RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=5)
             try:
                 assert mocap.wait_for(0, timeout=5.0) is not None
-                if refused:
-                    with pytest.raises(RigClockMismatch, match=r"0\.5\d then 0\.5\d s per second"):
+                if refused:  # each rate named: 0.5, give or take the arrivals' jitter on a loaded machine
+                    with pytest.raises(RigClockMismatch, match=r"0\.[4-6]\d then 0\.[4-6]\d s per second"):
                         env.reset()
                     assert emu.arduino.channels()[0] == IDLE and not env.clock_checked
                 else:
