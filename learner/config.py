@@ -36,3 +36,8 @@ class AgentConfig(BaseModel):
         False, description="one critic head per objective of the env's info['reward_vector'] (ship docking)"
     )
     device: str = "cpu"
+    compile: bool = Field(
+        False,
+        description="torch.compile the critic and actor losses with their backward passes (CPU: needs a "
+        "C++ compiler; the first update of each batch size compiles for seconds)",
+    )

@@ -19,6 +19,7 @@ from torch import nn
 from learner.batch import PolicyWeights, SampleBatch
 from learner.config import AgentConfig
 from learner.networks import PolicyNet, QNet
+from learner.staging import BatchTensors, StagingBuffer
 
 
 @dataclass(frozen=True)
@@ -33,9 +34,12 @@ class UpdateResult:
 
 def soft_update_(target: nn.Module, online: nn.Module, tau: float) -> None:
     """Polyak averaging in place: ``theta_target <- tau * theta + (1 - tau) * theta_target``."""
+    targets: list[torch.Tensor] = list(target.parameters())
+    onlines: list[torch.Tensor] = list(online.parameters())
+    if len(targets) != len(onlines):
+        raise ValueError(f"target has {len(targets)} parameters, online {len(onlines)}")
     with torch.no_grad():
-        for t, o in zip(target.parameters(), online.parameters(), strict=True):
-            t.lerp_(o, tau)
+        torch._foreach_lerp_(targets, onlines, tau)  # one fused call for every parameter
 
 
 def td_target(
@@ -72,19 +76,18 @@ class DDPGLearner:
         ).to(self.device)
         self.actor_target = copy.deepcopy(self.actor)  # hard copy at start
         self.critics_target = copy.deepcopy(self.critics)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr, fused=True)
         self.critic_opt = torch.optim.Adam(
-            self.critics.parameters(), lr=cfg.critic_lr, weight_decay=cfg.critic_weight_decay
+            self.critics.parameters(), lr=cfg.critic_lr, weight_decay=cfg.critic_weight_decay, fused=True
         )
+        self._staging = StagingBuffer(self.device)
+        # torch.compile traces the losses' forward and backward; the NaN check and the fused Adam step
+        # stay outside the graph (a loss is checked before its gradient is applied)
+        compiled = torch.compile if cfg.compile else lambda fn: fn
+        self._critic_loss_fn = compiled(self._critic_loss)
+        self._actor_loss_fn = compiled(self._actor_loss)
         self.updates = 0
         self.version = 0
-
-    def _tensors(self, b: SampleBatch) -> tuple[torch.Tensor, ...]:
-        def t(x: NDArray[np.generic]) -> torch.Tensor:
-            return torch.as_tensor(np.asarray(x, np.float32), device=self.device)
-
-        rew = t(b.reward).reshape(len(b), -1)  # (B, heads)
-        return t(b.obs), t(b.action), rew, t(b.next_obs), t(b.terminated), t(b.discount), t(b.weights)
 
     def update(self, batch: SampleBatch) -> UpdateResult:
         """One critic step on the TD target and (every ``policy_delay`` for TD3, after the first
@@ -94,36 +97,45 @@ class DDPGLearner:
         them into the value the actor maximises; one head with ``w = [1]`` is plain DDPG/TD3.
         Raises ``FloatingPointError`` if a loss is NaN/Inf, before the bad gradient is applied.
         """
-        cfg, w_obj = self.cfg, self.reward_weights
-        obs, act, rew, next_obs, term, disc, w_is = self._tensors(batch)
-        with torch.no_grad():
-            next_act = self.actor_target(next_obs)
-            if cfg.algo == "td3":
-                noise = torch.randn_like(next_act) * cfg.target_noise
-                next_act = (next_act + noise.clamp(-cfg.target_noise_clip, cfg.target_noise_clip)).clamp(
-                    -1, 1
-                )
-            next_qs = torch.stack([c(next_obs, next_act) for c in self.critics_target])  # (C, B, H)
-            pick = (next_qs @ w_obj).argmin(0)  # the pessimistic twin (TD3); the only critic (DDPG)
-            next_q = next_qs[pick, torch.arange(len(batch))]
-            y = td_target(rew, disc[:, None], term[:, None], next_q)
-        qs = [c(obs, act) for c in self.critics]
-        critic_loss = sum((w_is * ((q - y) ** 2).sum(-1)).mean() for q in qs)
+        cfg = self.cfg
+        t = self._staging.load(batch)
+        noise = torch.randn_like(t.action) if cfg.algo == "td3" else None  # drawn eagerly: one RNG stream
+        critic_loss, td_abs, mean_q = self._critic_loss_fn(t, noise)
         self._step(self.critic_opt, critic_loss, self.critics, "critic")
 
         actor_loss = None
         self.updates += 1
         if cfg.algo == "ddpg" or self.updates % cfg.policy_delay == 0:
             if self.updates > cfg.critic_warmup_updates:
-                actor_loss_t = -(
-                    self.critics[0](obs, self.actor(obs)) @ w_obj
-                ).mean()  # deterministic policy gradient
+                actor_loss_t = self._actor_loss_fn(t.obs)
                 self._step(self.actor_opt, actor_loss_t, self.actor, "actor")
                 actor_loss = actor_loss_t.item()
             soft_update_(self.actor_target, self.actor, cfg.tau)
             soft_update_(self.critics_target, self.critics, cfg.tau)
-        td_abs = ((qs[0] - y) @ w_obj).abs().detach().cpu().numpy().astype(np.float32)
-        return UpdateResult(critic_loss.item(), actor_loss, (qs[0] @ w_obj).mean().item(), td_abs)
+        return UpdateResult(critic_loss.item(), actor_loss, mean_q.item(), td_abs.numpy().astype(np.float32))
+
+    def _critic_loss(
+        self, t: BatchTensors, noise: torch.Tensor | None
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The (importance-weighted) critic loss, ``|TD error|`` per sample and the first critic's mean Q."""
+        cfg, w_obj = self.cfg, self.reward_weights
+        with torch.no_grad():
+            next_act = self.actor_target(t.next_obs)
+            if noise is not None:  # TD3's target policy smoothing
+                smoothing = (noise * cfg.target_noise).clamp(-cfg.target_noise_clip, cfg.target_noise_clip)
+                next_act = (next_act + smoothing).clamp(-1, 1)
+            next_qs = torch.stack([c(t.next_obs, next_act) for c in self.critics_target])  # (C, B, H)
+            pick = (next_qs @ w_obj).argmin(0)  # the pessimistic twin (TD3); the only critic (DDPG)
+            next_q = next_qs[pick, torch.arange(next_qs.shape[1], device=self.device)]
+            y = td_target(t.reward, t.discount[:, None], t.terminated[:, None], next_q)
+        qs = [c(t.obs, t.action) for c in self.critics]
+        critic_loss = sum((t.weights * ((q - y) ** 2).sum(-1)).mean() for q in qs)
+        td_abs = ((qs[0] - y) @ w_obj).abs().detach().cpu()
+        return critic_loss, td_abs, (qs[0] @ w_obj).mean().detach()
+
+    def _actor_loss(self, obs: torch.Tensor) -> torch.Tensor:
+        """The deterministic policy gradient's loss: minus the first critic's weighted value of ``mu(s)``."""
+        return -(self.critics[0](obs, self.actor(obs)) @ self.reward_weights).mean()
 
     def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         if not torch.isfinite(loss):
@@ -183,8 +195,9 @@ class DDPGLearner:
         self.actor_opt.load_state_dict(state["actor_opt"])
         self.critic_opt.load_state_dict(state["critic_opt"])
         for group in self.actor_opt.param_groups:
-            group["lr"] = self.cfg.actor_lr
+            group["lr"], group["fused"] = self.cfg.actor_lr, True
         for group in self.critic_opt.param_groups:
             group["lr"], group["weight_decay"] = self.cfg.critic_lr, self.cfg.critic_weight_decay
+            group["fused"] = True  # a checkpoint from before the fused step would bring its own flag
         self.updates = int(state["updates"])
         self.version = int(state["version"])

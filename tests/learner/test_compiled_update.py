@@ -1,0 +1,54 @@
+"""The compiled update (``agent.compile``) computes what the eager one does, for DDPG and TD3."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from learner.batch import SampleBatch
+from learner.config import AgentConfig
+from learner.ddpg import DDPGLearner
+
+pytestmark = pytest.mark.slow  # inductor compiles C++: tens of seconds a graph on a cold cache
+
+
+def _batch(n: int, seed: int) -> SampleBatch:
+    rng = np.random.default_rng(seed)
+    return SampleBatch(
+        obs=rng.standard_normal((n, 3)).astype(np.float32),
+        action=rng.uniform(-1, 1, (n, 2)).astype(np.float32),
+        reward=rng.standard_normal(n).astype(np.float32),
+        next_obs=rng.standard_normal((n, 3)).astype(np.float32),
+        terminated=rng.random(n) < 0.3,
+        discount=np.full(n, 0.9, np.float32),
+        weights=rng.uniform(0.5, 2.0, n).astype(np.float32),
+        keys=np.arange(n),
+        source_index=np.zeros(n, np.int8),
+        policy_version=np.zeros(n, np.int64),
+    )
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "td3"])
+def test_compiled_updates_give_the_eager_weights_and_results(algo: str) -> None:
+    cfg = dict(algo=algo, actor_hidden=(16,), critic_hidden=(16, 16), tau=0.1, policy_delay=2)
+    eager = DDPGLearner(3, 2, AgentConfig(**cfg), seed=3)
+    compiled = DDPGLearner(3, 2, AgentConfig(**cfg, compile=True), seed=3)
+    start = [p.detach().clone() for p in eager.actor.parameters()]
+    for i in range(4):  # TD3: updates 2 and 4 step the actor and the targets, 1 and 3 only the critics
+        batch = _batch(8, seed=i)
+        torch.manual_seed(100 + i)  # the same target-smoothing noise for both
+        want = eager.update(batch)
+        torch.manual_seed(100 + i)
+        got = compiled.update(batch)
+        assert got.critic_loss == pytest.approx(want.critic_loss, rel=1e-5)
+        assert (got.actor_loss is None) == (want.actor_loss is None)
+        if want.actor_loss is not None:
+            assert got.actor_loss == pytest.approx(want.actor_loss, rel=1e-5, abs=1e-7)
+        np.testing.assert_allclose(got.td_abs, want.td_abs, rtol=1e-5, atol=1e-6)
+    want_state, got_state = eager.state_dict(), compiled.state_dict()
+    for net in ("actor", "critics", "actor_target", "critics_target"):
+        for name, value in want_state[net].items():
+            torch.testing.assert_close(got_state[net][name], value, rtol=1e-5, atol=1e-6, msg=f"{net}.{name}")
+    # the actor did step: the comparison is not of two untouched nets
+    assert any(not torch.equal(p, p0) for p, p0 in zip(eager.actor.parameters(), start, strict=True))
