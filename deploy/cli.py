@@ -164,6 +164,11 @@ def _bench(args: argparse.Namespace) -> int:
                 *(["--chaos-s", "90", "--resume-s", "45"] if args.quick else []),
             ]
         )
+    if args.what == "learner":
+        from deploy.bench.learner_speed import run_learner_bench
+
+        run_learner_bench(as_json=args.json, quick=args.quick)
+        return 0
     from deploy.bench.core import run_core_bench
 
     run_core_bench(as_json=args.json, quick=args.quick)
@@ -219,7 +224,12 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=_eval)
     add_rig_commands(sub)
     b = sub.add_parser("bench", help="benchmarks that print their figures")
-    b.add_argument("what", choices=["core", "chaos"], help="core: the core's figures; chaos: the fault soak")
+    b.add_argument(
+        "what",
+        choices=["core", "learner", "chaos"],
+        help="core: the core's figures; learner: updates/s vs a plain loop and the compute ceiling; "
+        "chaos: the fault soak",
+    )
     b.add_argument("--json", action="store_true")
     b.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     b.set_defaults(func=_bench)

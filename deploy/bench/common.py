@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -9,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import ray
+import torch
 
 from deploy.config_loader import load_config
 from distributed.config import ExperimentConfig
@@ -36,6 +38,17 @@ def local_ray(num_cpus: int = 2) -> Iterator[None]:
         yield
     finally:
         ray.shutdown()
+
+
+def machine(quick: bool) -> dict[str, Any]:
+    """What a figure was measured on: cores, load at the start, library versions, quick mode or not."""
+    return {
+        "cpus": os.cpu_count(),
+        "load_avg": os.getloadavg()[0],
+        "torch": torch.__version__,
+        "ray": ray.__version__,
+        "quick": quick,
+    }
 
 
 def pendulum_config(*overrides: str) -> ExperimentConfig:

@@ -8,15 +8,11 @@ smoke test and skips the learning-time race.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 from typing import Any
 
-import ray
-import torch
-
 from deploy.bench.acting import SHIP, ActingSizes, acting
-from deploy.bench.common import local_ray
+from deploy.bench.common import local_ray, machine
 from deploy.bench.learner_updates import LearnerSizes, learner_updates
 from deploy.bench.learning import time_to_return
 from deploy.bench.memory import replay_memory_fresh
@@ -51,20 +47,10 @@ QUICK = BenchSizes(
 )
 
 
-def _machine(quick: bool) -> dict[str, Any]:
-    return {
-        "cpus": os.cpu_count(),
-        "load_avg": os.getloadavg()[0],
-        "torch": torch.__version__,
-        "ray": ray.__version__,
-        "quick": quick,
-    }
-
-
 def run_core_bench(*, as_json: bool = False, quick: bool = False) -> dict[str, Any]:
     """Run every figure, print the table (or one JSON object), and return the result."""
     sizes = QUICK if quick else FULL
-    result: dict[str, Any] = {"machine": _machine(quick), "memory": replay_memory_fresh(sizes.memory_rows)}
+    result: dict[str, Any] = {"machine": machine(quick), "memory": replay_memory_fresh(sizes.memory_rows)}
     with local_ray():
         result["replay"] = replay_throughput(sizes.replay)
         result["learner"] = learner_updates(sizes.learner)

@@ -16,8 +16,10 @@ from distributed.shard import ReplayShard
 from learner.batch import SampleBatch
 from learner.ddpg import DDPGLearner
 
-LEARNER_GOAL = 0.9
+LEARNER_GOAL = 0.95  # the learner never waits: remote replay costs it at most 5 %
 PENDULUM_DIMS = (3, 1)
+# a replay that samples on demand: no rate limit, no minimum fill, nothing written to disk
+REPLAY_OVERRIDES = ("replay.samples_per_insert=null", "replay.persist=false", "replay.min_size=1")
 
 
 @dataclass(frozen=True)
@@ -47,9 +49,10 @@ def _updates_per_s(
     return run(s.updates)
 
 
-def learner_updates(s: LearnerSizes) -> dict[str, Any]:
-    """Updates/s of the Pendulum config's learner: replay remote (1 shard, sampled as a run does) vs local."""
-    cfg = pendulum_config("replay.samples_per_insert=null", "replay.persist=false", "replay.min_size=1")
+def learner_updates(s: LearnerSizes, *overrides: str) -> dict[str, Any]:
+    """Updates/s of the Pendulum config's learner (with ``--set``-style ``overrides``): replay remote
+    (1 shard, sampled as a run does) vs local."""
+    cfg = pendulum_config(*REPLAY_OVERRIDES, *overrides)
     agent, rc = cfg.agent, cfg.replay
     torch.set_num_threads(cfg.learner.torch_threads)
     data = synthetic_batch(s.rows, *PENDULUM_DIMS)
@@ -75,6 +78,7 @@ def learner_updates(s: LearnerSizes) -> dict[str, Any]:
     return {
         "batch": agent.batch_size,
         "hidden": list(agent.actor_hidden),
+        "compile": agent.compile,
         "torch_threads": cfg.learner.torch_threads,
         "updates_ray_per_s": best_remote,
         "updates_local_per_s": best_local,

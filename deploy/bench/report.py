@@ -1,4 +1,4 @@
-"""The printed table of ``tether bench core``: one row per figure, ours next to its baseline."""
+"""The printed tables of ``tether bench core`` and ``tether bench learner``: one row per figure."""
 
 from __future__ import annotations
 
@@ -46,9 +46,10 @@ def _replay_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
 
 def _learner_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
     hidden = "-".join(map(str, r["hidden"]))
+    compiled = ", compiled" if r["compile"] else ""
     return [
         (
-            f"learner updates/s ({hidden}, batch {r['batch']}, 1 shard, ReplayClient)",
+            f"learner updates/s ({hidden}{compiled}, batch {r['batch']}, 1 shard, ReplayClient)",
             _n(r["updates_ray_per_s"]),
             _n(r["updates_local_per_s"]),
             f"{r['ratio']:.2f}x",
@@ -95,13 +96,24 @@ def _learning_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
     return [(label, cell(r["tether"]), cell(r["sb3"]), ratio, *_goal(r, sign="<="))]
 
 
-def format_table(result: dict[str, Any]) -> str:
-    """The whole result as an aligned text table under a one-line header about the machine."""
-    m = result["machine"]
-    header = (
-        f"tether bench core{' --quick' if m['quick'] else ''}: {m['cpus']} CPU cores shared with other "
+def _header(name: str, m: dict[str, Any]) -> str:
+    return (
+        f"tether bench {name}{' --quick' if m['quick'] else ''}: {m['cpus']} CPU cores shared with other "
         f"processes (load average {m['load_avg']:.1f} at start), torch {m['torch']}, ray {m['ray']}"
     )
+
+
+def _aligned(header: str, columns: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
+    widths = [max(len(row[i]) for row in (columns, *rows)) for i in range(len(columns))]
+    lines = [header, ""]
+    for row in (columns, tuple("-" * w for w in widths), *rows):
+        cells = [row[0].ljust(widths[0]), *(c.rjust(w) for c, w in zip(row[1:], widths[1:], strict=True))]
+        lines.append("  ".join(cells))
+    return "\n".join(lines)
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """The whole result as an aligned text table under a one-line header about the machine."""
     rows = [
         *_replay_rows(result["replay"]),
         *_learner_rows(result["learner"]),
@@ -109,9 +121,25 @@ def format_table(result: dict[str, Any]) -> str:
         *_memory_rows(result["memory"]),
         *_learning_rows(result["pendulum"]),
     ]
-    widths = [max(len(row[i]) for row in (COLUMNS, *rows)) for i in range(len(COLUMNS))]
-    lines = [header, ""]
-    for row in (COLUMNS, tuple("-" * w for w in widths), *rows):
-        cells = [row[0].ljust(widths[0]), *(c.rjust(w) for c, w in zip(row[1:], widths[1:], strict=True))]
-        lines.append("  ".join(cells))
-    return "\n".join(lines)
+    return _aligned(_header("core", result["machine"]), COLUMNS, rows)
+
+
+LEARNER_COLUMNS = ("updates/s at batch", "plain eager", "ours eager", "ours compiled", "ceiling",
+                   "eager/ceil", "compiled/ceil", "goal", "met")  # fmt: skip
+
+
+def _speed_row(r: dict[str, Any]) -> tuple[str, ...]:
+    goal = ("-", "-") if r["goal"] is None else (f">={r['goal']}x", "yes" if r["goal_met"] else "NO")
+    work = f"{r['mflops_per_update']:.0f} MFLOP/update, matmuls at {r['gflops_per_s']:.1f} GFLOP/s"
+    label = f"{r['batch']} ({work})"
+    rates = (_n(r[k]) for k in ("plain_per_s", "eager_per_s", "compiled_per_s", "ceiling_per_s"))
+    return (label, *rates, f"{r['eager_ratio']:.2f}x", f"{r['compiled_ratio']:.2f}x", *goal)
+
+
+def format_learner_table(result: dict[str, Any]) -> str:
+    """``tether bench learner``: one row per batch size, then the remote-replay rows (ours vs in-process)."""
+    m = result["machine"]
+    header = f"{_header('learner', m)}, {m['torch_threads']} torch thread(s)"
+    speed = _aligned(header, LEARNER_COLUMNS, [_speed_row(r) for r in result["batches"]])
+    remote_rows = [row for r in result["remote"] for row in _learner_rows(r)]
+    return speed + "\n\n" + _aligned("the learner never waits:", COLUMNS, remote_rows)
