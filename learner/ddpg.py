@@ -52,6 +52,19 @@ def td_target(
     return reward + discount * (1.0 - terminated) * next_q
 
 
+def _require_cpp_compiler() -> None:
+    """Raise ``ValueError`` (one line) unless torch's CPU inductor finds the C++ compiler it builds with."""
+    from torch._inductor import cpp_builder, exc
+
+    try:
+        cpp_builder.get_cpp_compiler()
+    except exc.InvalidCxxCompiler:
+        raise ValueError(
+            "agent.compile: torch.compile on the CPU needs a C++ compiler (g++, or one named by CXX) and "
+            "none was found: install one or set agent.compile=false"
+        ) from None
+
+
 class DDPGLearner:
     """Owns the actor, the critic(s), their targets and optimisers."""
 
@@ -83,6 +96,8 @@ class DDPGLearner:
         self._staging = StagingBuffer(self.device)
         # torch.compile traces the losses' forward and backward; the NaN check and the fused Adam step
         # stay outside the graph (a loss is checked before its gradient is applied)
+        if cfg.compile and self.device.type == "cpu":
+            _require_cpp_compiler()
         compiled = torch.compile if cfg.compile else lambda fn: fn
         self._critic_loss_fn = compiled(self._critic_loss)
         self._actor_loss_fn = compiled(self._actor_loss)
@@ -134,8 +149,15 @@ class DDPGLearner:
         return critic_loss, td_abs, (qs[0] @ w_obj).mean().detach()
 
     def _actor_loss(self, obs: torch.Tensor) -> torch.Tensor:
-        """The deterministic policy gradient's loss: minus the first critic's weighted value of ``mu(s)``."""
-        return -(self.critics[0](obs, self.actor(obs)) @ self.reward_weights).mean()
+        """The deterministic policy gradient's loss: minus the first critic's weighted value of ``mu(s)``.
+
+        The critic enters with detached weights: its backward pass is to the action only, not to weight
+        gradients that the next critic step would discard.
+        """
+        critic = self.critics[0]
+        frozen = {name: p.detach() for name, p in critic.named_parameters()}
+        q = torch.func.functional_call(critic, frozen, (obs, self.actor(obs)))
+        return -(q @ self.reward_weights).mean()
 
     def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         if not torch.isfinite(loss):

@@ -12,42 +12,50 @@ import torch
 
 @dataclass(frozen=True)
 class Matmul:
-    """``count`` products of an ``(m, k)`` by a ``(k, n)`` matrix in one update."""
+    """One product of an ``(m, k)`` by a ``(k, n)`` matrix."""
 
     m: int
     k: int
     n: int
-    count: int
 
     @property
     def flops(self) -> int:
         """Multiply-adds counted as two FLOPs."""
-        return 2 * self.m * self.k * self.n * self.count
+        return 2 * self.m * self.k * self.n
 
 
-def _layers(widths: Sequence[int]) -> list[tuple[int, int]]:
-    return list(pairwise(widths))
+Layers = list[tuple[int, int]]
 
 
-def _passes(layers: list[tuple[int, int]], batch: int, forward: int, backward: int) -> list[Matmul]:
-    """A linear layer's forward ``x W`` and, per backward pass, ``dy W^T`` (input grad) and ``x^T dy``."""
-    out = []
-    for i, o in layers:
-        out.append(Matmul(batch, i, o, forward))
-        if backward:
-            out += [Matmul(batch, o, i, backward), Matmul(i, batch, o, backward)]
-    return out
+def _forward(layers: Layers, batch: int) -> list[Matmul]:
+    return [Matmul(batch, i, o) for i, o in layers]
+
+
+def _input_grads(layers: Layers, batch: int) -> list[Matmul]:
+    return [Matmul(batch, o, i) for i, o in layers]  # dy W^T
+
+
+def _weight_grads(layers: Layers, batch: int) -> list[Matmul]:
+    return [Matmul(i, batch, o) for i, o in layers]  # x^T dy
 
 
 def ddpg_update_matmuls(obs_dim: int, act_dim: int, hidden: Sequence[int], batch: int) -> list[Matmul]:
-    """The matmuls of one DDPG update with the action at the critic's input (``critic_action_layer=0``).
+    """The matmuls one DDPG update needs, the action at the critic's input (``critic_action_layer=0``).
 
-    Actor: target forward, online forward + backward. Critic: target forward, online forward + backward
-    (critic step), forward + backward again through the actor's loss.
+    Targets: one forward pass each. Critic step: forward, weight gradients, input gradients past the first
+    layer. Actor step: the actor's forward, weight gradients and inner input gradients; the critic's
+    forward and input gradients down to the action (its weights are held fixed). Each backward product
+    costs what its forward one does, so a backward pass is about twice a forward one.
     """
-    actor = _layers([obs_dim, *hidden, act_dim])
-    critic = _layers([obs_dim + act_dim, *hidden, 1])
-    return _passes(actor, batch, forward=2, backward=1) + _passes(critic, batch, forward=3, backward=2)
+    actor = list(pairwise([obs_dim, *hidden, act_dim]))
+    critic = list(pairwise([obs_dim + act_dim, *hidden, 1]))
+    b = batch
+    targets = _forward(actor, b) + _forward(critic, b)
+    critic_step = _forward(critic, b) + _weight_grads(critic, b) + _input_grads(critic[1:], b)
+    actor_step = (_forward(actor, b) + _weight_grads(actor, b) + _input_grads(actor[1:], b)) + (
+        _forward(critic, b) + _input_grads(critic, b)
+    )
+    return targets + critic_step + actor_step
 
 
 def _seconds_per_matmul(mm: Matmul, reps: int, rounds: int = 3) -> float:
@@ -77,6 +85,6 @@ class Ceiling:
 
 def compute_ceiling(matmuls: Sequence[Matmul], reps: int) -> Ceiling:
     """Time each matmul ``reps`` times (best of 3 rounds, at the current ``torch`` thread count)."""
-    seconds = sum(mm.count * _seconds_per_matmul(mm, reps) for mm in matmuls)
+    seconds = sum(_seconds_per_matmul(mm, reps) for mm in matmuls)
     flops = sum(mm.flops for mm in matmuls)
     return Ceiling(flops, flops / seconds / 1e9)

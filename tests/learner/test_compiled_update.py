@@ -5,12 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from torch._inductor import cpp_builder, exc
 
 from learner.batch import SampleBatch
 from learner.config import AgentConfig
 from learner.ddpg import DDPGLearner
-
-pytestmark = pytest.mark.slow  # inductor compiles C++: tens of seconds a graph on a cold cache
 
 
 def _batch(n: int, seed: int) -> SampleBatch:
@@ -29,6 +28,7 @@ def _batch(n: int, seed: int) -> SampleBatch:
     )
 
 
+@pytest.mark.slow  # inductor compiles C++: tens of seconds a graph on a cold cache
 @pytest.mark.parametrize("algo", ["ddpg", "td3"])
 def test_compiled_updates_give_the_eager_weights_and_results(algo: str) -> None:
     cfg = dict(algo=algo, actor_hidden=(16,), critic_hidden=(16, 16), tau=0.1, policy_delay=2)
@@ -52,3 +52,15 @@ def test_compiled_updates_give_the_eager_weights_and_results(algo: str) -> None:
             torch.testing.assert_close(got_state[net][name], value, rtol=1e-5, atol=1e-6, msg=f"{net}.{name}")
     # the actor did step: the comparison is not of two untouched nets
     assert any(not torch.equal(p, p0) for p, p0 in zip(eager.actor.parameters(), start, strict=True))
+
+
+def test_compile_without_a_cpp_compiler_is_refused_at_once_on_one_line(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def no_compiler() -> str:
+        raise exc.InvalidCxxCompiler
+
+    monkeypatch.setattr(cpp_builder, "get_cpp_compiler", no_compiler)
+    with pytest.raises(ValueError, match=r"^agent\.compile: .*needs a C\+\+ compiler.*agent\.compile=false$"):
+        DDPGLearner(3, 2, AgentConfig(compile=True))
+    assert DDPGLearner(3, 2, AgentConfig()).updates == 0  # the eager learner needs none

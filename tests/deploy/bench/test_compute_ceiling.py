@@ -5,14 +5,18 @@ from __future__ import annotations
 from deploy.bench.compute_ceiling import compute_ceiling, ddpg_update_matmuls
 
 
-def test_the_flop_count_is_the_textbook_one():
-    """64-row batch, 3 -> 256 -> 256 -> 1 nets: actor 2 forward + 1 backward, critic 3 forward + 2 backward,
-    a backward pass costing two forward ones."""
-    batch, obs, act, h = 64, 3, 1, 256
-    forward_actor = 2 * batch * (obs * h + h * h + h * act)
-    forward_critic = 2 * batch * ((obs + act) * h + h * h + h)
-    want = (2 + 2 * 1) * forward_actor + (3 + 2 * 2) * forward_critic
-    assert sum(mm.flops for mm in ddpg_update_matmuls(obs, act, (h, h), batch)) == want
+def test_the_flop_count_is_the_hand_worked_one():
+    """Batch 64, nets 3 -> 256 -> 256 -> 1: every product of a layer costs 2 * 64 * fan_in * fan_out."""
+    batch, h = 64, 256
+    actor = [2 * batch * f for f in (3 * h, h * h, h * 1)]
+    critic = [2 * batch * f for f in (4 * h, h * h, h * 1)]
+    want = (
+        sum(actor) + sum(critic)  # the targets' forward passes
+        + sum(critic) * 2 + sum(critic[1:])  # critic step: forward, weight grads, inner input grads
+        + sum(actor) * 2 + sum(actor[1:])  # actor step through the actor
+        + sum(critic) * 2  # and through the fixed critic: forward, input grads down to the action
+    )  # fmt: skip
+    assert sum(mm.flops for mm in ddpg_update_matmuls(3, 1, (h, h), batch)) == want
 
 
 def test_the_ceiling_is_the_measured_rate_over_the_flops():
