@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -101,8 +102,28 @@ class LearnerLoopConfig(_Strict):
         gt=0,
         description="hold the learner to this many updates per env step (None = as fast as possible)",
     )
-    torch_threads: int = Field(1, ge=1)
+    torch_threads: int | Literal["auto"] = Field(
+        1,
+        description="the learner's torch threads; auto: this machine's cores less one per sim actor process "
+        "(at least 1)",
+    )
     prefetch_batches: int = Field(4, ge=1, description="batches per replay round trip (one more in flight)")
+
+    @field_validator("torch_threads", mode="before")
+    @classmethod
+    def _threads(cls, value: Any) -> Any:
+        if value == "auto" or (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+            return value
+        raise PydanticCustomError(
+            "threads", "a number of threads >= 1, or auto; got {value}", {"value": repr(value)}
+        )
+
+    def threads(self, actor_processes: int) -> int:
+        """``torch_threads``, with ``auto`` resolved for ``actor_processes`` sim actors on this machine."""
+        if self.torch_threads != "auto":
+            return self.torch_threads
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+        return max(1, cores - actor_processes)
 
 
 class RunConfig(_Strict):
@@ -169,6 +190,10 @@ class ExperimentConfig(_Strict):
         if len(set(names)) != len(names):
             raise ValueError(f"tasks: task names must be unique, got {names}")
         return self
+
+    def sim_actor_count(self) -> int:
+        """How many sim actor processes the run starts, over every task."""
+        return sum(task.actors.num_actors for task in self.all_tasks())
 
     def all_tasks(self) -> list[TaskConfig]:
         """Every task of the run, the top-level one first."""

@@ -125,7 +125,7 @@ class LocalTrainer(Trainer):
 
     def _learner_threads(self) -> None:
         """The learner's torch threads again: a SimActor and an evaluation set 1 for their process."""
-        torch.set_num_threads(self.cfg.learner.torch_threads)
+        torch.set_num_threads(self.cfg.learner.threads(0))  # the actors step in this thread, in turn
 
     def _actors(self) -> list[SimActor]:
         return [a for t in self.tasks.values() for a in t.actors]

@@ -120,7 +120,7 @@ class Trainer:
                 f"{self.run_dir} already holds a run ({held_run(self.run_dir)}): continue it with --resume, "
                 "or give a new --run-dir (a new run never restores an old run's replay)"
             )
-        torch.set_num_threads(cfg.learner.torch_threads)
+        torch.set_num_threads(cfg.learner.threads(cfg.sim_actor_count()))  # the cores the actors leave
         self.tasks: dict[str, TaskState] = {}
         for i, tc in enumerate(cfg.all_tasks()):
             spec = env_spec(tc)

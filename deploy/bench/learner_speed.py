@@ -89,7 +89,7 @@ def _batch_figures(batch: int, s: SpeedSizes) -> dict[str, Any]:
 def run_learner_bench(*, as_json: bool = False, quick: bool = False) -> dict[str, Any]:
     """Run every figure, print the table (or one JSON object), and return the result."""
     s = QUICK if quick else FULL
-    threads = pendulum_config().learner.torch_threads
+    threads = pendulum_config().learner.threads(0)
     torch.set_num_threads(threads)
     result: dict[str, Any] = {"machine": {**machine(quick), "torch_threads": threads}}
     result["batches"] = [_batch_figures(b, s) for b in BATCHES]

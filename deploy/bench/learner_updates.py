@@ -54,7 +54,8 @@ def learner_updates(s: LearnerSizes, *overrides: str) -> dict[str, Any]:
     (1 shard, sampled as a run does) vs local."""
     cfg = pendulum_config(*REPLAY_OVERRIDES, *overrides)
     agent, rc = cfg.agent, cfg.replay
-    torch.set_num_threads(cfg.learner.torch_threads)
+    threads = cfg.learner.threads(0)  # no sim actors here
+    torch.set_num_threads(threads)
     data = synthetic_batch(s.rows, *PENDULUM_DIMS)
     specs = {TASK: PENDULUM_DIMS}
     local = ReplayShard(specs, rc)
@@ -79,7 +80,7 @@ def learner_updates(s: LearnerSizes, *overrides: str) -> dict[str, Any]:
         "batch": agent.batch_size,
         "hidden": list(agent.actor_hidden),
         "compile": agent.compile,
-        "torch_threads": cfg.learner.torch_threads,
+        "torch_threads": threads,
         "updates_ray_per_s": best_remote,
         "updates_local_per_s": best_local,
         **ratio_row(best_remote, best_local, LEARNER_GOAL),
