@@ -1,4 +1,5 @@
-"""The compiled update (``agent.compile``) computes what the eager one does, for DDPG and TD3."""
+"""The fast update: compiled (``agent.compile``) it computes what the eager one does, for DDPG and TD3;
+its fused Adam takes over the optimiser state of a checkpoint written before it."""
 
 from __future__ import annotations
 
@@ -64,3 +65,21 @@ def test_compile_without_a_cpp_compiler_is_refused_at_once_on_one_line(
     with pytest.raises(ValueError, match=r"^agent\.compile: .*needs a C\+\+ compiler.*agent\.compile=false$"):
         DDPGLearner(3, 2, AgentConfig(compile=True))
     assert DDPGLearner(3, 2, AgentConfig()).updates == 0  # the eager learner needs none
+
+
+def test_a_checkpoint_of_the_unfused_adam_loads_into_the_fused_one_and_trains() -> None:
+    cfg = AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8))
+    old = DDPGLearner(3, 2, cfg)
+    old.actor_opt = torch.optim.Adam(old.actor.parameters(), lr=cfg.actor_lr)  # as before the fused step
+    old.critic_opt = torch.optim.Adam(old.critics.parameters(), lr=cfg.critic_lr)
+    old.update(_batch(8, seed=0))
+    state = old.state_dict()
+    assert state["critic_opt"]["param_groups"][0]["fused"] is None
+    new = DDPGLearner(3, 2, cfg)
+    new.load_state_dict(state)
+    assert [g["fused"] for g in (*new.actor_opt.param_groups, *new.critic_opt.param_groups)] == [True, True]
+    steps = [new.critic_opt.state[p]["step"].item() for p in new.critics.parameters()]
+    new.update(_batch(8, seed=1))
+    assert [new.critic_opt.state[p]["step"].item() for p in new.critics.parameters()] == [
+        s + 1 for s in steps
+    ]
