@@ -128,6 +128,9 @@ LEARNER_COLUMNS = ("updates/s at batch", "plain eager", "ours eager", "ours comp
                    "eager/ceil", "compiled/ceil", "goal", "met")  # fmt: skip
 
 
+REMOTE_COLUMNS = ("figure", "Ray replay", "in-process replay", "ratio", "goal", "met")
+
+
 def _speed_row(r: dict[str, Any]) -> tuple[str, ...]:
     goal = ("-", "-") if r["goal"] is None else (f">={r['goal']}x", "yes" if r["goal_met"] else "NO")
     work = f"{r['mflops_per_update']:.0f} MFLOP/update, matmuls at {r['gflops_per_s']:.1f} GFLOP/s"
@@ -142,4 +145,5 @@ def format_learner_table(result: dict[str, Any]) -> str:
     header = f"{_header('learner', m)}, {m['torch_threads']} torch thread(s)"
     speed = _aligned(header, LEARNER_COLUMNS, [_speed_row(r) for r in result["batches"]])
     remote_rows = [row for r in result["remote"] for row in _learner_rows(r)]
-    return speed + "\n\n" + _aligned("the learner never waits:", COLUMNS, remote_rows)
+    never_waits = _aligned("the learner never waits:", REMOTE_COLUMNS, remote_rows)
+    return f"{speed}\n\n{never_waits}"
