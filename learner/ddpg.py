@@ -95,12 +95,12 @@ class DDPGLearner:
         )
         self._staging = StagingBuffer(self.device)
         # torch.compile traces the losses' forward and backward; the NaN check and the fused Adam step
-        # stay outside the graph (a loss is checked before its gradient is applied)
+        # stay outside the graph (a loss is checked before its gradient is applied). Static shapes: a run
+        # has one batch size, and each other size gets its own graph
         if cfg.compile and self.device.type == "cpu":
             _require_cpp_compiler()
-        compiled = torch.compile if cfg.compile else lambda fn: fn
-        self._critic_loss_fn = compiled(self._critic_loss)
-        self._actor_loss_fn = compiled(self._actor_loss)
+        self._critic_loss_fn = torch.compile(self._critic_loss, dynamic=False, disable=not cfg.compile)
+        self._actor_loss_fn = torch.compile(self._actor_loss, dynamic=False, disable=not cfg.compile)
         self.updates = 0
         self.version = 0
 
