@@ -192,7 +192,8 @@ def test_networks_weights_and_batches_live_on_the_configured_device():
     nets = (learner.actor, learner.critics, learner.actor_target, learner.critics_target)
     assert {p.device.type for net in nets for p in net.parameters()} == {"meta"}
     assert learner.reward_weights.device.type == "meta"
-    assert {t.device.type for t in learner._tensors(_batch())} == {"meta"}
+    staged = learner._staging.load(_batch())
+    assert {getattr(staged, f).device.type for f in vars(staged)} == {"meta"}
 
 
 def test_integer_objective_weights_act_as_their_floats():
