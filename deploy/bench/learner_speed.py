@@ -39,10 +39,13 @@ class SpeedSizes:
     rounds: int
     matmul_reps: int
     remote: LearnerSizes
+    batches: tuple[int, ...] = BATCHES  # each compiles its own graphs (tens of seconds on a cold cache)
 
 
 FULL = SpeedSizes(200, warmup_updates=5, rounds=3, matmul_reps=50, remote=LearnerSizes(500, rounds=3))
-QUICK = SpeedSizes(10, warmup_updates=1, rounds=1, matmul_reps=2, remote=LearnerSizes(10, 1, 1_000, 2))
+QUICK = SpeedSizes(
+    10, warmup_updates=1, rounds=1, matmul_reps=2, remote=LearnerSizes(10, 1, 1_000, 2), batches=(128,)
+)
 
 
 def _updates_per_s(update: Callable[[SampleBatch], object], batches: list[SampleBatch], n: int) -> float:
@@ -92,7 +95,7 @@ def run_learner_bench(*, as_json: bool = False, quick: bool = False) -> dict[str
     threads = pendulum_config().learner.threads(0)
     torch.set_num_threads(threads)
     result: dict[str, Any] = {"machine": {**machine(quick), "torch_threads": threads}}
-    result["batches"] = [_batch_figures(b, s) for b in BATCHES]
+    result["batches"] = [_batch_figures(b, s) for b in s.batches]
     with local_ray():
         result["remote"] = [learner_updates(s.remote, f"agent.compile={c}") for c in (False, True)]
     print(json.dumps(result) if as_json else format_learner_table(result), flush=True)

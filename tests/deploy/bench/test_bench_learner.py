@@ -8,10 +8,14 @@ import math
 
 import pytest
 
-from deploy.bench.learner_speed import BATCHES, CEILING_GOAL, GOAL_BATCHES, run_learner_bench
+from deploy.bench.learner_speed import CEILING_GOAL, GOAL_BATCHES, QUICK, run_learner_bench
 from deploy.bench.report import format_learner_table
 
-pytestmark = [pytest.mark.ray, pytest.mark.slow, pytest.mark.timeout(1200)]  # compiles 8 graphs
+pytestmark = [
+    pytest.mark.ray,
+    pytest.mark.slow,
+    pytest.mark.timeout(1200),
+]  # compiles 2 graphs, reused by the remote rows
 
 RATES = ("plain_per_s", "eager_per_s", "compiled_per_s", "ceiling_per_s")
 
@@ -19,7 +23,9 @@ RATES = ("plain_per_s", "eager_per_s", "compiled_per_s", "ceiling_per_s")
 def test_quick_learner_bench_prints_every_row(ray_local, capsys):
     result = run_learner_bench(quick=True, as_json=True)
     assert json.loads(capsys.readouterr().out.strip().splitlines()[-1]) == result
-    assert [r["batch"] for r in result["batches"]] == list(BATCHES)
+    assert [r["batch"] for r in result["batches"]] == list(
+        QUICK.batches
+    )  # a goal batch, the remote rows' size: 2 graphs
     for r in result["batches"]:
         figures = [
             r[k] for k in (*RATES, "gflops_per_s", "mflops_per_update", "eager_ratio", "compiled_ratio")
@@ -38,7 +44,7 @@ def test_quick_learner_bench_prints_every_row(ray_local, capsys):
         assert r["goal"] == 0.95 and r["goal_met"] == (r["ratio"] >= 0.95)
 
     lines = format_learner_table(result).splitlines()
-    for batch in BATCHES:
+    for batch in QUICK.batches:
         (row,) = [line for line in lines if line.startswith(f"{batch} (")]
         assert len(row.split()) >= 15, row  # label, 4 rates, 2 ratios, goal and met: no empty cell
     assert sum("ReplayClient" in line for line in lines) == 2
