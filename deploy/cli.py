@@ -170,6 +170,18 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _results(args: argparse.Namespace) -> int:
+    from deploy.studies.results.run import OUT, run_results, update_readme
+
+    out = Path(args.out) if args.out else OUT
+    start = time.monotonic()
+    run_results(quick=args.quick, out=out)
+    if not args.quick and not args.out:
+        update_readme((out / "results.md").read_text())
+    print(f"results: {out / 'results.md'}, {out / 'results.json'} in {time.monotonic() - start:.0f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``tether`` argument parser."""
     p = argparse.ArgumentParser(prog="tether", description=__doc__)
@@ -223,6 +235,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     b.set_defaults(func=_bench)
+    r = sub.add_parser("results", help="re-fly the shipped policies on the plan's test seeds")
+    r.add_argument("--quick", action="store_true", help="a few episodes of a few rows (a smoke run)")
+    r.add_argument("--out", help="write results.md, .json here (default: deploy/studies/results/ + README)")
+    r.set_defaults(func=_results)
     return p
 
 

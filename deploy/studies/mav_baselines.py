@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 
-from actors.evaluate import evaluate
+from actors.evaluate import EvalResult, evaluate
 from envs.mav.baselines import AttitudePD, ThrottleHold, UniformRandom
 from envs.mav.config import MavConfig
 from envs.mav.goals import FreeFlightGoal
@@ -38,6 +38,17 @@ def free_flight_hold(
     return out
 
 
+def throttle_results(
+    throttles: list[float], *, episodes: int, seed: int, env_id: str, env_kwargs: dict | None = None
+) -> dict[float, EvalResult]:
+    """The outcomes on ``env_id`` of each fixed throttle (in us), cast as ``env_kwargs`` casts actions."""
+    config = MavConfig.model_validate((env_kwargs or {}).get("config", {}))
+    return {
+        t: evaluate(env_id, ThrottleHold(t, config), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
+        for t in throttles
+    }
+
+
 def sweep(
     throttles: list[float],
     *,
@@ -47,10 +58,8 @@ def sweep(
     env_kwargs: dict | None = None,
 ) -> dict[str, float]:
     """Mean return on ``env_id`` per fixed throttle (keys ``"throttle_<us>"``) and of the random policy."""
-    out = {}
-    for t in throttles:
-        result = evaluate(env_id, ThrottleHold(t), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
-        out[f"throttle_{t:.0f}"] = result.mean_return
+    held = throttle_results(throttles, episodes=episodes, seed=seed, env_id=env_id, env_kwargs=env_kwargs)
+    out = {f"throttle_{t:.0f}": result.mean_return for t, result in held.items()}
     rand = evaluate(env_id, UniformRandom(seed), episodes=episodes, seed=seed, env_kwargs=env_kwargs)
     out["random"] = rand.mean_return
     return out

@@ -21,7 +21,7 @@ from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
 from deploy.evaluate_checkpoint import load_policy
 from envs.factory import make_vector_env
-from envs.ship.baselines import HoldRudder, RudderThenPolicy, SteerToTarget
+from envs.ship.baselines import HoldRudder, Policy, RudderThenPolicy, SteerToTarget
 from envs.ship.scenarios import Scenario, load_scenarios
 
 OPENING_RUDDERS = (-1.0, -0.5, 0.5, 1.0)
@@ -53,18 +53,24 @@ def passing_openings(
     return passing
 
 
-def score(config: str, scenarios: str) -> dict[str, int]:
-    """Successes of each reference policy on ``scenarios`` under ``config``'s env."""
-    cfg = load_config(config)
-    suite = load_scenarios(scenarios)
-    policies: dict[str, object] = {"straight": HoldRudder(0.0), "full_rudder": HoldRudder(1.0)}
-    probe = make_vector_env(cfg.env.id, 1, **cfg.env.kwargs)
+def reference_policies(env_id: str, env_kwargs: dict) -> dict[str, Policy]:
+    """The ship's reference policies for ``env_id``: straight, full rudder, and steering at the target
+    where the task has one."""
+    policies: dict[str, Policy] = {"straight": HoldRudder(0.0), "full_rudder": HoldRudder(1.0)}
+    probe = make_vector_env(env_id, 1, **env_kwargs)
     has_goal = probe.task.config.goal is not None
     probe.close()
     if has_goal:
         policies["steer_to_target"] = SteerToTarget()
+    return policies
+
+
+def score(config: str, scenarios: str) -> dict[str, int]:
+    """Successes of each reference policy on ``scenarios`` under ``config``'s env."""
+    cfg = load_config(config)
+    suite = load_scenarios(scenarios)
     out = {}
-    for name, policy in policies.items():
+    for name, policy in reference_policies(cfg.env.id, cfg.env.kwargs).items():
         results, _ = run_scenarios(cfg.env.id, cfg.env.kwargs, policy, suite)  # type: ignore[arg-type]
         out[name] = sum(r.success for r in results)
     return {"scenarios": len(suite), **out}

@@ -33,14 +33,15 @@ class ThrottleHold:
 
 
 class UniformRandom:
-    """Uniform actions in ``[-1, 1]^4`` from a seeded generator."""
+    """Uniform actions in ``[-1, 1]^act_dim`` (the MAV's 4 by default) from a seeded generator."""
 
-    def __init__(self, seed: int) -> None:
+    def __init__(self, seed: int, act_dim: int = 4) -> None:
         self.rng = np.random.default_rng(seed)
+        self.act_dim = act_dim
 
     def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
         """One random action per observation row."""
-        return self.rng.uniform(-1.0, 1.0, (len(obs), 4)).astype(np.float32)
+        return self.rng.uniform(-1.0, 1.0, (len(obs), self.act_dim)).astype(np.float32)
 
 
 class AttitudePD:

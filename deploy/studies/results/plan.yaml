@@ -1,0 +1,146 @@
+# The results plan: every row of `tether results`, stated before anything was flown.
+# Seeds: the test seeds below (9 000 001 and up) were fixed on 2026-12-18 before any flight with them. They
+# are disjoint from every seed used so far for training (run.seed 0, 1), selection (the in-run evaluation's
+# 12345, the validation suites' 123, the 50-episode checks of seed 1), the shipped test suites (seed 7) and
+# the shipped-policy checks (seeds 0, 1, 2, 3). They are flown only for this table, never to pick a
+# checkpoint. A rig-envelope row flies the same seed as its trained-cast row (paired episodes).
+# Ship suites are drawn at run time, deterministically, by envs.ship.scenarios (random_scenarios,
+# layout_scenarios); tests/deploy/studies/test_results.py checks they share nothing with the shipped ones.
+fixed_on: "2026-12-18"
+statement: >-
+  Test seeds fixed on 2026-12-18 before any flight; flown only for this table. Every shipped policy is one
+  training seed, so no row is a headline yet (a headline needs >= 3 training seeds: mean and range).
+bootstrap_seed: 0
+throttles_us: [1100, 1200, 1300, 1400, 1500, 1600, 1700, 1800, 1900]
+quick:
+  rows: [ship-path-planning, mav-free-flight-5hz, mav-string-climb-5hz-tilt80]
+  episodes: 6
+rows:
+  - name: ship-seed
+    policies: [Ship-PathPlanning-v0]
+    what: "Ship-PathPlanning-v0: the thesis' 3 targets (fixed suite, no seed), within 100 m"
+    metric: success_rate
+    test: {suite: ship-seed}
+    goal: {text: "3/3 (thesis: 0/3)", at_least: 1.0}
+    baselines: [random, straight, full_rudder, steer_to_target]
+    sb3: "3/3 (recorded, not re-flown: deploy/studies/RESULTS.md, SB3 peer)"
+  - name: ship-path-planning
+    policies: [Ship-PathPlanning-v0]
+    what: "Ship-PathPlanning-v0: 200 random targets 1-3 km, within 100 m"
+    metric: success_rate
+    test: {suite: random, episodes: 200, seed: 9000001}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder, steer_to_target]
+    sb3: "81 % of the shipped 200 (recorded, not re-flown: deploy/studies/RESULTS.md, SB3 peer)"
+  - name: ship-obstacle-avoidance
+    policies: [Ship-ObstacleAvoidance-v0]
+    what: "Ship-ObstacleAvoidance-v0: 200 generated layouts, 600 s without contact"
+    metric: success_rate
+    test: {suite: layouts, episodes: 200, seed: 9000002}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder]
+  - name: ship-docking
+    policies: [Ship-Docking-v0]
+    what: "Ship-Docking-v0: 200 pier layouts, reach the berth"
+    metric: success_rate
+    test: {suite: piers, episodes: 200, seed: 9000003}
+    goal: {text: ">= 90 %", at_least: 0.90}
+    baselines: [random, straight, full_rudder, steer_to_target]
+  - name: mav-string-climb-20hz
+    policies: [MAV-StringClimb-v0]
+    what: "MAV-StringClimb-v0, 20 Hz, randomised: mean return of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000011}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 2.0
+  - name: mav-string-climb-5hz
+    policies: [MAV-StringClimb-v0-5hz]
+    what: "MAV-StringClimb-v0, 5 Hz, randomised: mean return of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000012}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+  - name: mav-string-climb-5hz-tilt80
+    policies: [MAV-StringClimb-v0-5hz-tilt80]
+    what: "MAV-StringClimb-v0, 5 Hz, randomised, episodes end past 80 deg tilt: mean return of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000013}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+  - name: mav-cylinder-climb-10hz
+    policies: [MAV-CylinderClimb-v0]
+    what: "MAV-CylinderClimb-v0, 10 Hz, randomised: mean return of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000014}
+    goal:
+      text: "(ours - random) >= 3 x (best fixed throttle - random)"
+      weights: {best_fixed_throttle: 3.0, random: -2.0}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 2.0
+  - name: mav-free-flight-5hz
+    policies: [MAV-FreeFlight-v0]
+    what: "MAV-FreeFlight-v0, 5 Hz, nominal: 10 s of free flight held, 200 episodes"
+    metric: survival_rate
+    test: {episodes: 200, seed: 9000015}
+    goal: {text: ">= 80 %", at_least: 0.80}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.2
+  - name: mav-waypoint-10hz
+    policies: [MAV-Waypoint-v0]
+    what: "MAV-Waypoint-v0, 10 Hz, nominal: 5 s within 0.1 m of the waypoint, 200 episodes"
+    metric: success_rate
+    test: {episodes: 200, seed: 9000016}
+    goal: {text: ">= 80 %", at_least: 0.80}
+    baselines: [random, best_fixed_throttle]
+  - name: mav-waypoint-5hz
+    policies: [MAV-Waypoint-v0-5hz]
+    what: "MAV-Waypoint-v0, 5 Hz, nominal: 5 s within 0.1 m of the waypoint, 200 episodes"
+    metric: success_rate
+    test: {episodes: 200, seed: 9000017}
+    goal: {text: ">= 80 %", at_least: 0.80}
+    baselines: [random, best_fixed_throttle]
+  # Inside the rig's action envelope: the same policies and episodes, only the envelope changed
+  # (min(200 us, 1000 us/s x dt) per step, whole microseconds, no motor reversal without a hold; the
+  # PPM-frame wait left out, as in the README's envelope table). New rows: the ones above stand.
+  - name: envelope-string-climb-5hz-tilt80
+    cast: rig envelope
+    policies: [MAV-StringClimb-v0-5hz-tilt80]
+    what: "MAV-StringClimb-v0, 5 Hz, 80 deg tilt, rig envelope: mean return of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000013}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+    env_overrides: {config: {action: {envelope: rig}}}
+  - name: envelope-string-climb-5hz
+    cast: rig envelope
+    policies: [MAV-StringClimb-v0-5hz]
+    what: "MAV-StringClimb-v0, 5 Hz, rig envelope: mean return of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000012}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+    env_overrides: {config: {action: {envelope: rig}}}
+  - name: envelope-free-flight-5hz
+    cast: rig envelope
+    policies: [MAV-FreeFlight-v0]
+    what: "MAV-FreeFlight-v0, 5 Hz, rig envelope: 10 s of free flight held, 200 episodes"
+    metric: survival_rate
+    test: {episodes: 200, seed: 9000015}
+    goal: {text: ">= 80 %", at_least: 0.80}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.2
+    env_overrides: {config: {action: {envelope: rig}}}
+  - name: envelope-waypoint-5hz
+    cast: rig envelope
+    policies: [MAV-Waypoint-v0-5hz]
+    what: "MAV-Waypoint-v0, 5 Hz, rig envelope: 5 s within 0.1 m of the waypoint, 200 episodes"
+    metric: success_rate
+    test: {episodes: 200, seed: 9000017}
+    goal: {text: ">= 80 %", at_least: 0.80}
+    baselines: [random, best_fixed_throttle]
+    env_overrides: {config: {action: {envelope: rig}}}
