@@ -171,9 +171,9 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _results(args: argparse.Namespace) -> int:
-    from deploy.studies.results.run import OUT, run_results, update_readme
+    from deploy.studies.results.run import OUT, QUICK_OUT, run_results, update_readme
 
-    out = Path(args.out) if args.out else OUT
+    out = Path(args.out) if args.out else QUICK_OUT if args.quick else OUT
     start = time.monotonic()
     run_results(quick=args.quick, out=out)
     if not args.quick and not args.out:
@@ -237,7 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=_bench)
     r = sub.add_parser("results", help="re-fly the shipped policies on the plan's test seeds")
     r.add_argument("--quick", action="store_true", help="a few episodes of a few rows (a smoke run)")
-    r.add_argument("--out", help="write results.md, .json here (default: deploy/studies/results/ + README)")
+    r.add_argument(
+        "--out", help="results.md, .json go here (default deploy/studies/results/ and README; --quick: runs/)"
+    )
     r.set_defaults(func=_results)
     return p
 

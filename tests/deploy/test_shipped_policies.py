@@ -5,6 +5,7 @@ A change to the envs, the actor network or the checkpoint format that breaks a s
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from pathlib import Path
 
@@ -13,6 +14,9 @@ import pytest
 
 from actors.scenario_eval import run_scenarios
 from deploy.evaluate_checkpoint import load_policy
+from deploy.studies.results.fly import figure, fly_policies, setting
+from deploy.studies.results.plan import Row, load_plan
+from deploy.studies.results.run import OUT
 from envs.ship.scenarios import layout_scenarios, load_scenarios, random_scenarios, suite
 
 pytestmark = pytest.mark.slow  # flies whole suites of episodes: in make test, not the unit tier
@@ -99,3 +103,17 @@ def test_mav_policy_meets_its_figure(name: str) -> None:
     figure, minimum, episodes, seed = MAV_POLICIES[name]
     result = evaluate(tc.env.id, policy, episodes=episodes, seed=seed, env_kwargs=tc.env.kwargs)
     assert getattr(result, figure) >= minimum, (result.survived, result.success)
+
+
+TABLE = json.loads((OUT / "results.json").read_text())["rows"]  # the committed `tether results` table
+
+
+@pytest.mark.parametrize("row", [r for r in load_plan().rows if r.name in TABLE], ids=lambda r: r.name)
+def test_policy_reflies_inside_its_committed_interval_on_the_tables_test_seeds(row: Row) -> None:
+    """The claim the results table makes, on its own test seeds and at its full size: re-flown, each
+    policy's figure lies inside the committed 95 % interval (flying is deterministic, so it lands on the
+    point; the interval, not the point, is the threshold, so float drift across machines does not fail it)."""
+    record = TABLE[row.name]
+    for folder, result in fly_policies(setting(row), record["episodes"]).items():
+        committed = record["policies"][folder]
+        assert committed["low"] <= figure(result, row.metric) <= committed["high"], (folder, committed)

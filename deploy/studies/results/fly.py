@@ -49,46 +49,69 @@ def figure(result: EvalResult, metric: str) -> float:
     return float(value)
 
 
-def fly_row(row: Row, *, episodes: int, throttles_us: list[float]) -> Flights:
-    """Fly ``row`` on ``episodes`` test episodes (its plan's count, or fewer for ``--quick``)."""
+@dataclass(frozen=True)
+class Setting:
+    """Where a row flies: the env, its kwargs (the first policy's, with the row's overrides), the test seed
+    and the shipped policies (folder -> policy, training seed)."""
+
+    row: Row
+    env_id: str
+    kwargs: dict
+    seed: int
+    policies: dict[str, tuple[Policy, int]]
+
+    def fly(self, policy: Policy, episodes: int) -> EvalResult:
+        """``policy``'s outcomes on the row's test episodes or scenarios."""
+        if self.row.test.suite is None:
+            return evaluate(self.env_id, policy, episodes=episodes, seed=self.seed, env_kwargs=self.kwargs)  # type: ignore[arg-type]
+        results, _ = run_scenarios(self.env_id, self.kwargs, policy, scenarios(self.row, episodes))  # type: ignore[arg-type]
+        return as_eval_result(results)
+
+
+def setting(row: Row) -> Setting:
+    """Load the row's shipped policies and its env."""
     loaded = {folder: load_policy(POLICIES / folder) for folder in row.policies}
-    first = next(iter(loaded.values()))
-    task = next(t for t in first[1].all_tasks() if t.task_name == first[2])
-    env_id, kwargs = task.env.id, merge_trees(task.env.kwargs, row.env_overrides)
-    seed = row.test.seed if row.test.seed is not None else 0
-    if row.test.suite is not None:
-        suite_ = scenarios(row, episodes)
+    _, cfg, name = next(iter(loaded.values()))
+    task = next(t for t in cfg.all_tasks() if t.task_name == name)
+    return Setting(
+        row=row,
+        env_id=task.env.id,
+        kwargs=merge_trees(task.env.kwargs, row.env_overrides),
+        seed=row.test.seed if row.test.seed is not None else 0,
+        policies={folder: (policy, c.run.seed) for folder, (policy, c, _) in loaded.items()},  # type: ignore[misc]
+    )
 
-        def fly(policy: Policy) -> EvalResult:
-            return as_eval_result(run_scenarios(env_id, kwargs, policy, suite_)[0])  # type: ignore[arg-type]
 
-        act_dim = 1
-    else:
+def fly_policies(where: Setting, episodes: int) -> dict[str, EvalResult]:
+    """Each shipped policy's outcomes on the row's test draw."""
+    return {folder: where.fly(policy, episodes) for folder, (policy, _) in where.policies.items()}
 
-        def fly(policy: Policy) -> EvalResult:
-            return evaluate(env_id, policy, episodes=episodes, seed=seed, env_kwargs=kwargs)  # type: ignore[arg-type]
 
-        act_dim = 4
+def fly_row(row: Row, *, episodes: int, throttles_us: list[float]) -> Flights:
+    """Fly ``row``'s policies and baselines on ``episodes`` test episodes (its plan's count, or fewer for
+    ``--quick``)."""
+    where = setting(row)
+    ship = row.test.suite is not None
+    makers: dict[str, Callable[[], Policy]] = {"random": lambda: UniformRandom(where.seed, 1 if ship else 4)}
+    if ship:
+        makers |= {k: (lambda p=p: p) for k, p in reference_policies(where.env_id, where.kwargs).items()}
+    if row.pd_height_m is not None:
+        height, config = row.pd_height_m, MavConfig.model_validate(where.kwargs.get("config", {}))
+        makers["attitude_pd"] = lambda: AttitudePD(height, config)
     baselines: dict[str, EvalResult] = {}
     best: float | None = None
-    makers: dict[str, Callable[[], Policy]] = {"random": lambda: UniformRandom(seed, act_dim)}
-    if row.test.suite is not None:
-        makers |= {k: (lambda p=p: p) for k, p in reference_policies(env_id, kwargs).items()}
-    if row.pd_height_m is not None:
-        height = row.pd_height_m
-        makers["attitude_pd"] = lambda: AttitudePD(height, MavConfig.model_validate(kwargs.get("config", {})))
     for name in row.baselines:
         if name == "best_fixed_throttle":
             held = throttle_results(
-                throttles_us, episodes=episodes, seed=seed, env_id=env_id, env_kwargs=kwargs
+                throttles_us, episodes=episodes, seed=where.seed, env_id=where.env_id, env_kwargs=where.kwargs
             )
             best = max(held, key=lambda t: figure(held[t], row.metric))
             baselines[name] = held[best]
         else:
-            baselines[name] = fly(makers[name]())
+            baselines[name] = where.fly(makers[name](), episodes)
     return Flights(
-        policies={folder: fly(policy) for folder, (policy, _, _) in loaded.items()},  # type: ignore[arg-type]
-        training_seeds={folder: cfg.run.seed for folder, (_, cfg, _) in loaded.items()},
+        policies=fly_policies(where, episodes),
+        training_seeds={folder: seed for folder, (_, seed) in where.policies.items()},
         baselines=baselines,
         best_throttle_us=best,
     )

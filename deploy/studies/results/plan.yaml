@@ -13,7 +13,7 @@ statement: >-
 bootstrap_seed: 0
 throttles_us: [1100, 1200, 1300, 1400, 1500, 1600, 1700, 1800, 1900]
 quick:
-  rows: [ship-path-planning, mav-free-flight-5hz, mav-string-climb-5hz-tilt80]
+  rows: [ship-seed, mav-free-flight-5hz, envelope-waypoint-5hz]
   episodes: 6
 rows:
   - name: ship-seed

@@ -15,6 +15,7 @@ from deploy.studies.results.stats import Estimate, bootstrap_mean, wilson
 from deploy.studies.results.table import render, replace_block
 
 OUT = Path(__file__).resolve().parent
+QUICK_OUT = Path("runs/results-quick")  # a smoke run never overwrites the committed table
 README = Path(__file__).resolve().parents[3] / "README.md"
 
 

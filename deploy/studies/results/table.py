@@ -121,6 +121,8 @@ def render(plan: Plan, results: dict) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     lines += [render_row(r, results["rows"].get(r.name)) for r in plan.rows]
+    seconds = sum(record["seconds"] for record in results["rows"].values())
+    lines += ["", f"Flying these rows took {seconds / 60:.1f} min of wall time (the sum over the rows)."]
     return "\n".join(lines) + "\n"
 
 

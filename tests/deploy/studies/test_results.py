@@ -87,6 +87,7 @@ def _record(values: list[float]) -> dict:
         },
         "baselines": {"random": {"value": 0.0, "low": 0.0, "high": 0.1}},
         "best_throttle_us": None,
+        "seconds": 1.0,
     }
 
 
