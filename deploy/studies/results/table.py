@@ -51,9 +51,11 @@ def _est(d: dict) -> Estimate:
 
 
 def fmt(e: Estimate, metric: str) -> str:
-    """``96.5 % (93.0-98.3)`` for a rate, ``152.0 (133.5 to 170.5)`` for a mean return."""
+    """``96.5 % (93.0-98.3)`` for a rate, ``152.0 (133.5 to 170.5)`` for a mean return (two decimals
+    below 10)."""
     if metric == "mean_return":
-        return f"{e.value:.1f} ({e.low:.1f} to {e.high:.1f})"
+        d = 2 if max(abs(e.value), abs(e.low), abs(e.high)) < 10 else 1
+        return f"{e.value:.{d}f} ({e.low:.{d}f} to {e.high:.{d}f})"
     return f"{100 * e.value:.1f} % ({100 * e.low:.1f}-{100 * e.high:.1f})"
 
 
