@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -49,12 +48,10 @@ def row_record(row: Row, plan: Plan, episodes: int) -> dict:
     }
 
 
-def run_results(
-    *, quick: bool, out: Path, plan: Plan | None = None, say: Callable[[str], None] = print
-) -> dict:
+def run_results(*, quick: bool, out: Path) -> None:
     """Fly every planned row (``quick``: the quick subset, a few episodes each), writing ``results.json``
-    and ``results.md`` into ``out`` after each row; returns the results."""
-    plan = plan or load_plan()
+    and ``results.md`` into ``out`` after each row (a cut-short run keeps the rows it flew)."""
+    plan = load_plan()
     rows = [r for r in plan.rows if r.name in plan.quick.rows] if quick else plan.rows
     out.mkdir(parents=True, exist_ok=True)
     results: dict = {"fixed_on": plan.fixed_on, "quick": quick, "rows": {}}
@@ -64,8 +61,7 @@ def run_results(
         results["rows"][row.name] = record
         (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
         (out / "results.md").write_text(render(plan, results))
-        say(f"{row.name}: {record['seconds']} s")
-    return results
+        print(f"{row.name}: {record['seconds']} s", flush=True)
 
 
 def update_readme(markdown: str, readme: Path = README) -> None:

@@ -10,9 +10,10 @@ from pathlib import Path
 import pytest
 from pydantic import ValidationError
 
+from deploy.cli import main
 from deploy.studies.results.fly import POLICIES, scenarios
 from deploy.studies.results.plan import Goal, Plan, load_plan
-from deploy.studies.results.run import OUT, README, run_results
+from deploy.studies.results.run import OUT, README
 from deploy.studies.results.stats import Estimate
 from deploy.studies.results.table import readme_block, render, replace_block, threshold, verdict
 from envs.ship.scenarios import load_scenarios
@@ -121,8 +122,11 @@ def test_the_readme_block_is_the_table_of_the_committed_results() -> None:
 
 
 @pytest.mark.slow  # flies a few episodes of a few rows
-def test_quick_flies_the_quick_rows_with_sane_figures(tmp_path: Path) -> None:
-    results = run_results(quick=True, out=tmp_path, say=lambda _: None)
+def test_quick_flies_the_quick_rows_with_sane_figures_and_leaves_the_readme(tmp_path: Path) -> None:
+    readme = README.read_text()
+    assert main(["results", "--quick", "--out", str(tmp_path)]) == 0
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["quick"] and README.read_text() == readme
     assert set(results["rows"]) == set(PLAN.quick.rows)
     for name, record in results["rows"].items():
         metric = next(r.metric for r in PLAN.rows if r.name == name)
@@ -133,4 +137,3 @@ def test_quick_flies_the_quick_rows_with_sane_figures(tmp_path: Path) -> None:
                 assert 0.0 <= e["low"] and e["high"] <= 1.0, (name, e)
     md = (tmp_path / "results.md").read_text()
     assert "Quick run" in md and all(r.what in md for r in PLAN.rows)
-    assert json.loads((tmp_path / "results.json").read_text()) == results
