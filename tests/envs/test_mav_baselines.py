@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from envs.mav.baselines import ThrottleHold
+from envs.mav.baselines import ThrottleHold, UniformRandom
 from envs.mav.config import MavConfig
 
 
@@ -17,3 +17,12 @@ def test_throttle_hold_moves_the_motors_toward_its_target_and_the_servos_to_trim
     fast = MavConfig(control_hz=50.0)  # 20 us a step in the rig's envelope: 50 us to go saturates
     assert ThrottleHold(1550.0, fast).act(obs)[0, 0] == 1.0
     assert ThrottleHold(1510.0, fast).act(obs)[0, 0] == 0.5
+
+
+def test_uniform_random_draws_act_dim_columns_in_range_and_repeats_by_seed() -> None:
+    obs = np.zeros((5, 23))
+    ship = UniformRandom(3, act_dim=1).act(obs)
+    assert ship.shape == (5, 1) and UniformRandom(3).act(obs).shape == (5, 4)
+    assert np.all(np.abs(ship) <= 1.0) and ship.dtype == np.float32
+    assert np.array_equal(ship, UniformRandom(3, act_dim=1).act(obs))
+    assert not np.array_equal(ship, UniformRandom(4, act_dim=1).act(obs))

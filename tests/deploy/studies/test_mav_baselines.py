@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
-from deploy.studies.mav_baselines import free_flight_hold
+from deploy.studies.mav_baselines import free_flight_hold, sweep
 from envs.mav.config import PER_STEP_CAST
 
 pytestmark = pytest.mark.slow  # flies whole suites of episodes: in make test, not the unit tier
@@ -25,3 +27,11 @@ def test_the_rigs_envelope_takes_the_pds_authority_at_10_hz():
     older = free_flight_hold([10.0], episodes=8, seed=0, action=PER_STEP_CAST)
     assert rig["10hz_nominal"] == 0.0 and older["10hz_nominal"] >= 0.5, (rig, older)
     assert rig["50hz_nominal"] >= 0.5, rig  # 5 of 8 when measured (inside the envelope, with the PPM frame)
+
+
+def test_the_sweep_scores_every_throttle_and_random_in_the_envs_cast():
+    """Each throttle holds its PPM as fast as the env's own cast allows (its config, here the rig's)."""
+    kwargs = {"config": {"control_hz": 10.0}, "max_episode_steps": 20}
+    out = sweep([1100.0, 1900.0], episodes=2, seed=0, env_kwargs=kwargs)
+    assert set(out) == {"throttle_1100", "throttle_1900", "random"}
+    assert all(math.isfinite(v) for v in out.values()), out

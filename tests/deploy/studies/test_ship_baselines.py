@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from deploy.studies.ship_baselines import passing_openings
+from deploy.studies.ship_baselines import passing_openings, reference_policies
 from envs.ship.baselines import HoldRudder
 from envs.ship.scenarios import Point, Scenario, Start
 
@@ -32,3 +32,12 @@ def test_a_wall_dead_ahead_is_missed_straight_and_passed_after_a_held_turn():
 
 def test_a_policy_without_misses_has_nothing_to_check():
     assert passing_openings(OA, KWARGS, HoldRudder(0.0), [_scenario("open", [])]) == {}
+
+
+def test_reference_policies_steer_to_the_target_only_where_the_task_has_one():
+    assert set(reference_policies(OA, KWARGS)) == {"straight", "full_rudder"}
+    assert set(reference_policies("tether/Ship-PathPlanning-v0", {})) == {
+        "straight",
+        "full_rudder",
+        "steer_to_target",
+    }
