@@ -1,4 +1,5 @@
-"""Every policy in ``deploy/policies/`` still meets its success figure on a small fixed suite (no Ray).
+"""Every policy in ``deploy/policies/`` still makes the claim the results table gives it, re-flown on the
+table's pre-stated test seeds (no Ray), and the shipped scenario suites are the generated ones.
 
 A change to the envs, the actor network or the checkpoint format that breaks a shipped policy fails here.
 """
@@ -6,38 +7,20 @@ A change to the envs, the actor network or the checkpoint format that breaks a s
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from actors.scenario_eval import run_scenarios
-from deploy.evaluate_checkpoint import load_policy
 from deploy.studies.results.fly import figure, fly_policies, setting
 from deploy.studies.results.plan import Row, load_plan
 from deploy.studies.results.run import OUT
-from envs.ship.scenarios import layout_scenarios, load_scenarios, random_scenarios, suite
+from envs.ship.scenarios import layout_scenarios, load_scenarios, random_scenarios
 
 pytestmark = pytest.mark.slow  # flies whole suites of episodes: in make test, not the unit tier
 
 ROOT = Path(__file__).resolve().parents[2]
-POLICIES = ROOT / "deploy" / "policies"
 SCENARIOS = ROOT / "envs" / "ship" / "suites"
-
-
-def _path_planning_suite() -> list:
-    """ship-seed plus the first 20 targets of the shipped random suite."""
-    return suite("ship-seed") + load_scenarios(SCENARIOS / "ship_random200.json")[:20]
-
-
-# policy dir -> (its small fixed suite, the minimum successes on it (its measured figure at shipping),
-#                how many leading scenarios must all succeed (path planning: the thesis' ship-seed))
-SHIP_POLICIES: dict[str, tuple[Callable[[], list], int, int]] = {
-    "Ship-PathPlanning-v0": (_path_planning_suite, 21, 3),
-    "Ship-ObstacleAvoidance-v0": (lambda: load_scenarios(SCENARIOS / "ship_layouts200.json")[:30], 28, 0),
-    "Ship-Docking-v0": (lambda: load_scenarios(SCENARIOS / "ship_piers200.json")[:30], 29, 0),
-}
 
 
 def test_random_suite_is_the_generated_one() -> None:
@@ -69,40 +52,6 @@ def test_validation_suites_are_the_generated_ones_and_share_nothing_with_the_tes
     for name, generated in validation.items():
         assert load_scenarios(SCENARIOS / name) == generated, name
         assert not {s.model_dump_json() for s in generated} & {s.model_dump_json() for s in tests}, name
-
-
-@pytest.mark.parametrize("name", sorted(SHIP_POLICIES))
-def test_ship_policy_meets_its_success_figure(name: str) -> None:
-    policy, cfg, task = load_policy(POLICIES / name)
-    tc = next(t for t in cfg.all_tasks() if t.task_name == task)
-    make_suite, minimum, leading = SHIP_POLICIES[name]
-    results, _ = run_scenarios(tc.env.id, tc.env.kwargs, policy, make_suite())
-    assert all(r.success for r in results[:leading]), [r.as_dict() for r in results[:leading]]
-    successes = sum(r.success for r in results)
-    assert successes >= minimum, [r.name for r in results if not r.success]
-
-
-# policy dir -> (the EvalResult figure it is judged by, its minimum, episodes, seed)
-MAV_POLICIES = {
-    "MAV-FreeFlight-v0": ("survival_rate", 0.875, 40, 0),  # 35/40 at shipping (5 Hz free flight held 10 s)
-    "MAV-Waypoint-v0": ("success_rate", 0.95, 40, 0),  # 40/40 at shipping (10 Hz, 5 s within 0.1 m)
-    "MAV-Waypoint-v0-5hz": ("success_rate", 0.95, 40, 0),  # 40/40 at shipping (5 Hz, 5 s within 0.1 m)
-    "MAV-StringClimb-v0": ("mean_return", 800.0, 200, 2),  # 876.5 at shipping (20 Hz); best fixed 74.6
-    "MAV-StringClimb-v0-5hz": ("mean_return", 75.0, 200, 2),  # 84.3 at shipping (5 Hz); best fixed 19.8
-    "MAV-StringClimb-v0-5hz-tilt80": ("mean_return", 135.0, 200, 2),  # 152.0 at shipping; best fixed 1.12
-    "MAV-CylinderClimb-v0": ("mean_return", 180.0, 50, 2),  # 204.3 at shipping (10 Hz); best fixed -0.05
-}
-
-
-@pytest.mark.parametrize("name", sorted(MAV_POLICIES))
-def test_mav_policy_meets_its_figure(name: str) -> None:
-    from actors.evaluate import evaluate
-
-    policy, cfg, task = load_policy(POLICIES / name)
-    tc = next(t for t in cfg.all_tasks() if t.task_name == task)
-    figure, minimum, episodes, seed = MAV_POLICIES[name]
-    result = evaluate(tc.env.id, policy, episodes=episodes, seed=seed, env_kwargs=tc.env.kwargs)
-    assert getattr(result, figure) >= minimum, (result.survived, result.success)
 
 
 TABLE = json.loads((OUT / "results.json").read_text())["rows"]  # the committed `tether results` table
