@@ -49,8 +49,9 @@ bench: $(STAMP)
 
 # mutation testing (mutmut) of the modules in pyproject's [tool.mutmut] only_mutate: a score per module; a survivor
 # judged equivalent is listed, with its reason, in tests/mutation_equivalents.txt.
+# OMP_NUM_THREADS=1: a forked mutant inherits torch's thread pool and hangs in it (fused Adam) without it.
 # ARGS narrows it, e.g. ARGS='--max-children 1 "hardware_actor.safety*"'
 .PHONY: mutation
 mutation: $(STAMP)
-	$(VENV)/bin/mutmut run $(ARGS)
+	OMP_NUM_THREADS=1 $(VENV)/bin/mutmut run $(ARGS)
 	$(VENV)/bin/mutmut results --all true | $(VENV)/bin/python tests/mutation_score.py tests/mutation_equivalents.txt

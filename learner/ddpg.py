@@ -141,7 +141,7 @@ class DDPGLearner:
                 next_act = (next_act + smoothing).clamp(-1, 1)
             next_qs = torch.stack([c(t.next_obs, next_act) for c in self.critics_target])  # (C, B, H)
             pick = (next_qs @ w_obj).argmin(0)  # the pessimistic twin (TD3); the only critic (DDPG)
-            next_q = next_qs[pick, torch.arange(next_qs.shape[1], device=self.device)]
+            next_q = next_qs.take_along_dim(pick[None, :, None], dim=0)[0]  # (B, H) of each row's pick
             y = td_target(t.reward, t.discount[:, None], t.terminated[:, None], next_q)
         qs = [c(t.obs, t.action) for c in self.critics]
         critic_loss = sum((t.weights * ((q - y) ** 2).sum(-1)).mean() for q in qs)

@@ -43,6 +43,8 @@ def test_soft_update_is_polyak_average():
     soft_update_(a, b, 0.1)
     for pa, p0, pb in zip(a.parameters(), before, b.parameters(), strict=True):
         torch.testing.assert_close(pa, 0.9 * p0 + 0.1 * pb)
+    with pytest.raises(ValueError, match=r"^target has 2 parameters, online 4$"):  # not a silent prefix
+        soft_update_(a, torch.nn.Sequential(torch.nn.Linear(2, 2), torch.nn.Linear(2, 2)), 0.1)
 
 
 def test_targets_are_hard_copies_at_start():

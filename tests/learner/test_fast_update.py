@@ -83,3 +83,14 @@ def test_a_checkpoint_of_the_unfused_adam_loads_into_the_fused_one_and_trains() 
     assert [new.critic_opt.state[p]["step"].item() for p in new.critics.parameters()] == [
         s + 1 for s in steps
     ]
+
+
+def test_both_adams_are_fused_and_the_losses_compiled_only_when_asked() -> None:
+    eager = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8)))
+    groups = (*eager.actor_opt.param_groups, *eager.critic_opt.param_groups)
+    assert [g["fused"] for g in groups] == [True, True]
+    # compile off (the default): the plain methods run, nothing is traced or compiled
+    assert eager._critic_loss_fn == eager._critic_loss and eager._actor_loss_fn == eager._actor_loss
+    compiled = DDPGLearner(3, 2, AgentConfig(actor_hidden=(8,), critic_hidden=(8, 8), compile=True))
+    assert compiled._critic_loss_fn != compiled._critic_loss  # wrapped (it compiles at the first call)
+    assert compiled._actor_loss_fn != compiled._actor_loss
