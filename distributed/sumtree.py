@@ -27,8 +27,6 @@ class SumTree:
         idx = np.unique(idx // 2)
         while idx[0] >= 1:
             self.nodes[idx] = self.nodes[2 * idx] + self.nodes[2 * idx + 1]
-            if idx[0] == 1:
-                break
             idx = np.unique(idx // 2)
 
     def get(self, leaves: NDArray[np.int64]) -> NDArray[np.float64]:
