@@ -63,9 +63,9 @@ def split_sources(
     present = [s for s in SOURCES if sizes.get(s, 0) > 0]
     if not present:
         return {}
-    weights = np.array([fractions.get(s, 0.0) for s in present]) if fractions else np.zeros(len(present))
+    weights = np.array([fractions.get(s, 0.0) for s in present])
     if weights.sum() == 0:
-        weights = np.array([sizes[s] for s in present], float)
+        weights = np.array([sizes[s] for s in present])
     counts = rng.multinomial(rows, weights / weights.sum())
     return dict(zip(present, counts.tolist(), strict=True))
 

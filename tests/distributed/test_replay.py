@@ -115,6 +115,7 @@ def test_inserts_ahead_signals_back_pressure():
     ("change", "message"),
     [
         ({"obs": np.zeros((4, 5), np.float32)}, "obs has shape"),
+        ({"action": np.zeros((4, 3), np.float32)}, "action has shape"),
         ({"reward": np.array([0, np.nan, 0, 0], np.float32)}, "reward contains NaN"),
         ({"action": np.full((4, 2), 3.0, np.float32)}, "outside"),
         ({"source": "simulated"}, "source must be one of"),
