@@ -4,6 +4,7 @@ edge, legacy spool records, and where the scanner resumes after damage."""
 from __future__ import annotations
 
 import zlib
+from itertools import islice
 
 import msgpack
 import numpy as np
@@ -22,6 +23,11 @@ def _framed(obj: object, magic: bytes = records.MAGIC) -> bytes:
 def _payload(batch: TransitionBatch, **extra: object) -> dict:
     arrays = {k: [v.dtype.str, list(v.shape), v.tobytes()] for k, v in batch.arrays().items()}
     return {"source": batch.source, "actor_id": batch.actor_id, "arrays": arrays, **extra}
+
+
+def _scan(data: bytes) -> list[records.Record | records.Damage]:
+    """What the scanner yields, cut off after 10 items (a scanner that stops advancing fails, not hangs)."""
+    return list(islice(records.scan(data), 10))
 
 
 def _reason(data: bytes) -> str:
@@ -96,7 +102,7 @@ def test_a_legacy_spool_record_decodes_with_its_sequence():
 
 def test_the_scanner_finds_a_record_one_byte_after_the_damage():
     good = records.encode(make_batch(2), {"seq": 1})
-    items = list(records.scan(b"\x00" + good))
+    items = _scan(b"\x00" + good)
     assert [(type(i).__name__, i.offset, i.size) for i in items] == [
         ("Damage", 0, 1),
         ("Record", 1, len(good)),
@@ -108,6 +114,6 @@ def test_the_scanner_skips_past_a_second_damaged_record_to_the_next_good_one():
     bad = [bytearray(p) for p in parts[1:3]]
     for b in bad:
         b[-1] ^= 0x01
-    items = list(records.scan(parts[0] + bytes(bad[0]) + bytes(bad[1]) + parts[3]))
+    items = _scan(parts[0] + bytes(bad[0]) + bytes(bad[1]) + parts[3])
     assert [type(i).__name__ for i in items] == ["Record", "Damage", "Record"]
     assert items[1].size == len(bad[0]) + len(bad[1]) and items[2].meta == {"seq": 3}
