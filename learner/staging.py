@@ -41,9 +41,7 @@ class StagingBuffer:
     def load(self, batch: SampleBatch) -> BatchTensors:
         """Copy ``batch`` into the staged tensors of its size (allocated at the first batch of that size)."""
         n = len(batch)
-        arrays: dict[str, NDArray[np.generic]] = {
-            f.name: getattr(batch, f.name) for f in fields(BatchTensors)
-        }
+        arrays: dict[str, NDArray[np.generic]] = {f.name: getattr(batch, f.name) for f in FIELDS}
         arrays["reward"] = np.asarray(arrays["reward"]).reshape(n, -1)
         staged = self._staged.get(n)
         if staged is None:

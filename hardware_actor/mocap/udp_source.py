@@ -27,10 +27,6 @@ class Received:
     frame: MocapFrame
     received_at: float
 
-    def age(self, now: float | None = None) -> float:
-        """Seconds since arrival (against ``now`` or the current monotonic clock)."""
-        return (time.monotonic() if now is None else now) - self.received_at
-
 
 class UdpMocapSource:
     """The actor's mocap input: binds ``host:port`` (port 0 picks a free one, see ``address``).

@@ -13,6 +13,7 @@ from deploy.evaluate_checkpoint import load_policy
 from deploy.studies.mav_baselines import throttle_results
 from deploy.studies.results.plan import Row
 from deploy.studies.ship_baselines import reference_policies
+from envs.factory import make_vector_env
 from envs.mav.baselines import AttitudePD, UniformRandom
 from envs.mav.config import MavConfig
 from envs.ship.baselines import Policy
@@ -92,7 +93,10 @@ def fly_row(row: Row, *, episodes: int, throttles_us: list[float]) -> Flights:
     ``--quick``)."""
     where = setting(row)
     ship = row.test.suite is not None
-    makers: dict[str, Callable[[], Policy]] = {"random": lambda: UniformRandom(where.seed, 1 if ship else 4)}
+    probe = make_vector_env(where.env_id, 1, **where.kwargs)
+    act_dim = int(probe.single_action_space.shape[0])  # the ship's rudder (and shaft), the MAV's 4 channels
+    probe.close()
+    makers: dict[str, Callable[[], Policy]] = {"random": lambda: UniformRandom(where.seed, act_dim)}
     if ship:
         makers |= {k: (lambda p=p: p) for k, p in reference_policies(where.env_id, where.kwargs).items()}
     if row.pd_height_m is not None:
