@@ -33,7 +33,7 @@ def _await(predicate, timeout_s: float, what: str) -> None:
         time.sleep(0.05)
 
 
-@pytest.mark.timeout(900)  # about 1.5 minutes on an idle 2-core machine
+@pytest.mark.timeout(900)  # 2.5 minutes at load 10 on the 2-core machine
 def test_pendulum_learns_survives_faults_and_resumes(ray_local, tmp_path):
     ray = ray_local
     overrides = [
