@@ -133,7 +133,7 @@ def test_two_tasks_share_replay_and_learner_process(ray_local, tmp_path):
 
 def test_learner_keeps_to_its_updates_per_env_step(ray_local, tmp_path):
     overrides = [
-        "run.max_env_steps=1500",
+        "run.max_env_steps=3000",
         "run.progress_bar=false",
         "actors.num_actors=1",
         "replay.min_size=300",
@@ -153,9 +153,9 @@ def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path
         "replay.min_size=300",
         "replay.samples_per_insert=null",
     ]
-    first = Trainer(load_config("pendulum", [*base, "run.max_env_steps=1000"]), tmp_path).run()
-    assert first["updates"] > 0.002 * 2000  # already above the cap that the resume sets
-    capped = [*base, "run.max_env_steps=2000", "learner.updates_per_env_step=0.002"]
+    first = Trainer(load_config("pendulum", [*base, "run.max_env_steps=2000"]), tmp_path).run()
+    assert first["updates"] > 0.002 * 4000  # already above the cap that the resume sets
+    capped = [*base, "run.max_env_steps=4000", "learner.updates_per_env_step=0.002"]
     second = Trainer(load_config("pendulum", capped), tmp_path, resume=True).run()
     new_updates, new_steps = second["updates"] - first["updates"], second["env_steps"] - first["env_steps"]
     assert 0 < new_updates <= 0.002 * new_steps + 1
