@@ -15,9 +15,9 @@ pytestmark = [pytest.mark.ray, pytest.mark.slow]
 
 def test_a_run_under_kills_and_a_sigkill_loses_and_corrupts_nothing(tmp_path: Path) -> None:
     r = run_chaos(
-        ChaosPlan(chaos_s=45.0, kills=8, resume_s=20.0, seed=1), tmp_path / "run", say=lambda _: None
+        ChaosPlan(chaos_s=70.0, kills=10, resume_s=30.0, seed=1), tmp_path / "run", say=lambda _: None
     )
-    assert r["kills"] >= 8 and set(r["kinds"]) == {"sim actor", "shard", "weight store", "evaluation"}
+    assert r["kills"] >= 10 and set(r["kinds"]) == {"sim actor", "shard", "weight store", "evaluation"}
     assert r["invalid_transitions"] == 0, r["invalid_examples"]
     assert r["duplicate_keys"] == 0 and r["corrupt_records"] == 0
     assert r["rows_lost"] <= r["rows_one_persist_interval"]
