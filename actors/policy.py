@@ -18,6 +18,7 @@ class LocalPolicy:
     def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int]) -> None:
         self.net = PolicyNet(obs_dim, act_dim, hidden)
         self.net.eval()
+        self.obs_dim, self.act_dim = obs_dim, act_dim
         self.version = 0
 
     def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:

@@ -114,8 +114,8 @@ def _eval(args: argparse.Namespace) -> int:
 
 def _eval_scenarios(args: argparse.Namespace) -> int:
     from actors.scenario_eval import run_scenarios
-    from deploy.evaluate_checkpoint import load_policy
     from deploy.ship_eval import plot_scenario
+    from distributed.checkpoints import load_policy
     from envs.ship.scenarios import load_scenarios, suite
 
     scenarios = suite(args.suite) if args.suite else load_scenarios(args.scenarios)

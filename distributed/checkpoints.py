@@ -7,6 +7,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from actors.policy import LocalPolicy
+from distributed.config import ExperimentConfig
+from learner.batch import PolicyWeights
 from learner.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 from learner.ddpg import DDPGLearner
 
@@ -48,6 +51,21 @@ def load_run_checkpoint(directory: Path) -> tuple[dict[str, Any], dict[str, Any]
     if missing:
         raise CheckpointError(f"{directory}: no learner state for task(s) {missing}")
     return states, meta
+
+
+def load_policy(checkpoint: Path, task: str | None = None) -> tuple[LocalPolicy, ExperimentConfig, str]:
+    """The deterministic policy of ``task`` (default: the first) in ``checkpoint``, its config and name."""
+    states, meta = load_run_checkpoint(checkpoint)
+    cfg = ExperimentConfig.model_validate(meta["config"])
+    tasks = {t.task_name: t for t in cfg.all_tasks()}
+    name = task or next(iter(tasks))
+    if name not in tasks:
+        raise CheckpointError(f"{checkpoint}: no task {name!r}; it has {sorted(tasks)}")
+    info = meta["tasks"][name]
+    policy = LocalPolicy(info["obs_dim"], info["act_dim"], tasks[name].agent.actor_hidden)
+    params = {k: v.numpy() for k, v in states[name]["actor"].items()}
+    policy.load(PolicyWeights(int(info["version"]), params))
+    return policy, cfg, name
 
 
 def init_learners(directory: Path, learners: dict[str, DDPGLearner]) -> None:

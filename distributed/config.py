@@ -86,6 +86,11 @@ class TaskConfig(_Strict):
         description="ship tasks: a scenario file (tether eval --scenarios) that the run's evaluation flies,"
         " one episode per scenario, instead of run.eval_episodes random episodes",
     )
+    compare_with: str | None = Field(
+        None,
+        description="a shipped policy (a checkpoint folder) flown on this task's own evaluation when the run "
+        "ends, printed beside the run's best",
+    )
 
     @property
     def task_name(self) -> str:
@@ -176,6 +181,7 @@ class ExperimentConfig(_Strict):
     actors: ActorConfig = ActorConfig()
     demos: list[str] = Field(default_factory=list, description="the first task's demos (see TaskConfig)")
     eval_scenarios: str | None = Field(None, description="the first task's (see TaskConfig)")
+    compare_with: str | None = Field(None, description="the first task's (see TaskConfig)")
     tasks: list[TaskConfig] = Field(default_factory=list)
     replay: ReplayConfig = ReplayConfig()
     learner: LearnerLoopConfig = LearnerLoopConfig()
@@ -203,5 +209,6 @@ class ExperimentConfig(_Strict):
             actors=self.actors,
             demos=self.demos,
             eval_scenarios=self.eval_scenarios,
+            compare_with=self.compare_with,
         )
         return [first, *self.tasks]

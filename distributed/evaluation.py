@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import ray
@@ -12,12 +13,15 @@ import yaml
 from actors.evaluate import EvalResult, evaluate
 from actors.policy import LocalPolicy
 from actors.scenario_eval import as_eval_result, run_scenarios
+from distributed.checkpoints import load_policy
 from distributed.config import TaskConfig
+from distributed.env_spec import EnvSpec
 from envs.factory import make_vector_env
 from envs.frame_stack import base_task
 from envs.ship.scenarios import Scenario, load_scenarios
 from envs.ship.tasks import ShipTask
 from learner.batch import PolicyWeights
+from learner.checkpoint import CheckpointError
 
 EVAL_SEED_OFFSET = 12345  # a run's evaluation episodes are seeded run.seed + this: apart from its actors'
 
@@ -61,10 +65,33 @@ def evaluate_weights(
     )
     env.close()
     policy.load(weights)
+    return evaluate_policy(task, policy, episodes, seed, scenarios)
+
+
+def evaluate_policy(
+    task: TaskConfig, policy: LocalPolicy, episodes: int, seed: int, scenarios: list[Scenario] | None = None
+) -> EvalResult:
+    """Noise-free episodes of ``policy`` on ``task``'s env: ``episodes`` seeded ones, or one per scenario."""
     if scenarios is not None:
         results, _ = run_scenarios(task.env.id, task.env.kwargs, policy, scenarios)
         return as_eval_result(results)
     return evaluate(task.env.id, policy, episodes=episodes, seed=seed, env_kwargs=task.env.kwargs)
+
+
+def load_reference(task: TaskConfig, spec: EnvSpec) -> LocalPolicy | None:
+    """``task.compare_with``'s policy, checked to fit ``task``'s env (``None`` when it is unset)."""
+    if task.compare_with is None:
+        return None
+    try:
+        policy, _, _ = load_policy(Path(task.compare_with))
+    except (OSError, CheckpointError) as e:
+        raise ValueError(f"compare_with: cannot load {task.compare_with}: {e}") from e
+    if (policy.obs_dim, policy.act_dim) != (spec.obs_dim, spec.act_dim):
+        raise ValueError(
+            f"compare_with: {task.compare_with} maps {policy.obs_dim} observations to {policy.act_dim} "
+            f"actions, {task.env.id} has {spec.obs_dim} and {spec.act_dim}"
+        )
+    return policy
 
 
 def selection_key(result: EvalResult, best_by: str) -> tuple[float, ...]:

@@ -37,13 +37,20 @@ from distributed.cluster import start_ray
 from distributed.config import ExperimentConfig
 from distributed.demos import read_demos
 from distributed.env_spec import env_spec
-from distributed.evaluation import EVAL_SEED_OFFSET, evaluate_remote, load_eval_scenarios, selection_key
+from distributed.evaluation import (
+    EVAL_SEED_OFFSET,
+    evaluate_policy,
+    evaluate_remote,
+    load_eval_scenarios,
+    load_reference,
+    selection_key,
+)
 from distributed.named_actor import NamedActor
 from distributed.replay_client import ReplayClient
 from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.rig_actor import RigHandle
 from distributed.rig_config import local_resources
-from distributed.run_summary import BestEval, RunSummary, write_summary
+from distributed.run_summary import BestEval, ReferenceEval, RunSummary, write_summary
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
 from distributed.status import Progress, merge_replay_stats
@@ -129,8 +136,9 @@ class Trainer:
             learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
             demos, scenarios = read_demos(tc.demos, spec), load_eval_scenarios(tc)
             self.tasks[tc.task_name] = TaskState(
-                tc, tc.task_name, learner, spec, demos=demos, scenarios=scenarios
-            )
+                tc, tc.task_name, learner, spec, demos=demos, scenarios=scenarios,
+                reference=load_reference(tc, spec),
+            )  # fmt: skip
         if init_from is not None:
             init_learners(Path(init_from), {name: task.learner for name, task in self.tasks.items()})
             log.info("initialised from %s", init_from)
@@ -531,7 +539,7 @@ class Trainer:
             self._shutdown(progress)
             if previous_sigterm is not None:
                 signal.signal(signal.SIGTERM, previous_sigterm)
-            self.summary = self._summary(env_steps)
+            self.summary = self._summary(env_steps, self._fly_references())
             write_summary(self.summary)
         out = {**snapshot, "env_steps": env_steps, "updates": self.updates, "run_dir": str(self.run_dir)}
         return {**out, "gone": self.gone}
@@ -570,7 +578,24 @@ class Trainer:
         self.stop_reason = reason
         self.stop_event.set()
 
-    def _summary(self, env_steps: int) -> RunSummary:
+    def _fly_references(self) -> tuple[ReferenceEval, ...]:
+        """Each task's ``compare_with`` policy on the task's own evaluation, once the run has stopped (not
+        after an error: the run's closing lines come first)."""
+        if self.stop_reason.startswith(("error", "learner diverged")) or self.gone:
+            return ()
+        rc, out = self.cfg.run, []
+        for name, task in self.tasks.items():
+            if task.reference is None or task.cfg.compare_with is None:
+                continue
+            log.info("flying %s on %s's evaluation", task.cfg.compare_with, name)
+            result = evaluate_policy(
+                task.cfg, task.reference, rc.eval_episodes, rc.seed + EVAL_SEED_OFFSET, task.scenarios
+            )
+            value = selection_key(result, rc.best_by)[0]
+            out.append(ReferenceEval(name, task.cfg.compare_with, rc.best_by, value, result.mean_return))
+        return tuple(out)
+
+    def _summary(self, env_steps: int, references: tuple[ReferenceEval, ...] = ()) -> RunSummary:
         best = tuple(
             BestEval(n, self.cfg.run.best_by, t.best_key[0], t.best_return, *t.best_at)
             for n, t in self.tasks.items()
@@ -589,6 +614,7 @@ class Trainer:
             checkpoint=str(checkpoint) if has[checkpoint] else None,
             best_dir=str(best_dir) if has[best_dir] else None,
             best=best,
+            references=references,
             no_update=None if self.updates else self._why_no_update(env_steps),
             eval_command=None if evaluated is None else f"tether eval --checkpoint {evaluated}",
             view_commands=(f"tether view {self.run_dir}", f"tether view {self.run_dir} --web")

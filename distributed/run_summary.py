@@ -25,6 +25,18 @@ class BestEval:
 
 
 @dataclass(frozen=True)
+class ReferenceEval:
+    """A shipped policy (``policy``, the task's ``compare_with``) flown on the task's own evaluation as the
+    run ended: ``value`` as in :class:`BestEval`."""
+
+    task: str
+    policy: str
+    best_by: str
+    value: float
+    mean_return: float
+
+
+@dataclass(frozen=True)
 class RunSummary:
     """What ``tether train`` prints last and writes to ``RUN_DIR/summary.json``."""
 
@@ -36,6 +48,7 @@ class RunSummary:
     checkpoint: str | None  # None: no checkpoint was written (the run diverged before its first)
     best_dir: str | None  # None: no evaluation finished
     best: tuple[BestEval, ...]
+    references: tuple[ReferenceEval, ...]
     no_update: str | None  # why the learner never updated, when it did not
     eval_command: str | None
     view_commands: tuple[str, ...]  # empty without a saved recording
@@ -55,10 +68,10 @@ def _clock(seconds: float) -> str:
     return f"{m // 60}:{m % 60:02d}:{s:02d}"
 
 
-def _figure(best: BestEval) -> str:
+def _figure(best: BestEval | ReferenceEval) -> str:
     if best.best_by == "return":
         return f"mean return {best.mean_return:.2f}"
-    return f"{best.best_by} {best.value:.0%} (mean return {best.mean_return:.2f})"
+    return f"{best.best_by} {best.value:.1%} (mean return {best.mean_return:.2f})"
 
 
 def summary_lines(summary: RunSummary) -> list[str]:
@@ -75,6 +88,8 @@ def summary_lines(summary: RunSummary) -> list[str]:
     for b in summary.best:
         at = f"at {b.env_steps} env steps, {_clock(b.elapsed_s)}"
         lines.append(f"  {b.task}: best evaluation {_figure(b)} {at}")
+    for r in summary.references:
+        lines.append(f"  {r.task}: {r.policy} on the same evaluation: {_figure(r)}")
     if summary.eval_command is not None:
         lines.append(f"evaluate: {summary.eval_command}")
     lines += [f"view: {c}" for c in summary.view_commands]

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from actors.policy import LocalPolicy
 from distributed.checkpoints import LearnerSnapshot
 from distributed.config import TaskConfig
 from distributed.env_spec import EnvSpec
@@ -36,4 +37,5 @@ class TaskState:
     unavailable_since: dict[int, float] = field(default_factory=dict)  # actor -> its last counted restart
     demos: list[tuple[str, TransitionBatch]] = field(default_factory=list)
     scenarios: list[Scenario] | None = None  # what evaluation flies instead of seeded episodes
+    reference: LocalPolicy | None = None  # cfg.compare_with's policy, flown when the run ends
     cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin

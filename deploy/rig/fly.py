@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from deploy.evaluate_checkpoint import load_policy
+from distributed.checkpoints import load_policy
 from distributed.config import ExperimentConfig
 from distributed.rig_config import check_single_frame
 from envs.mav import ENV_IDS

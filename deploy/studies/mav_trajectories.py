@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from actors.policy import LocalPolicy
 from actors.rollout import Rollout, noise_free, space_box
-from deploy.evaluate_checkpoint import load_policy
+from distributed.checkpoints import load_policy
 from envs.factory import make_vector_env
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from actors.policy import LocalPolicy
 from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
-from deploy.evaluate_checkpoint import load_policy
+from distributed.checkpoints import load_policy
 from envs.factory import make_vector_env
 from envs.ship.baselines import HoldRudder, Policy, RudderThenPolicy, SteerToTarget
 from envs.ship.scenarios import Scenario, load_scenarios

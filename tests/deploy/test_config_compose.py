@@ -150,7 +150,22 @@ def test_every_base_is_extended_by_some_config():
 @pytest.mark.parametrize(
     ("name", "fields"),
     [
-        ("laptop", {"agent.actor_hidden": (400, 300), "agent.tau": 1e-3, "actors.noise.theta": 0.15}),
+        (
+            "ship_path_planning_thesis",
+            {"agent.actor_hidden": (400, 300), "agent.tau": 1e-3, "actors.noise.theta": 0.15},
+        ),
+        (
+            "laptop",
+            {
+                "agent.algo": "td3",
+                "env.kwargs.goal.success_bonus": 100.0,
+                "eval_scenarios": "envs/ship/suites/ship_random_val300.json",
+                "compare_with": "deploy/policies/Ship-PathPlanning-v0",
+                "run.max_seconds": 900,
+                "run.max_env_steps": None,
+                "run.best_by": "success",
+            },
+        ),
         ("ship_docking_multiobjective", {"agent.multi_objective": True, "replay.capacity": 300_000}),
         ("mav_string_climb_5hz", {"agent.algo": "td3", "agent.batch_size": 256, "agent.gamma": 0.98}),
         ("mav_free_flight", {"agent.gamma": 0.995, "run.best_by": "survival", "actors.warmup_steps": 5000}),

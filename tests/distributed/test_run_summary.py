@@ -8,7 +8,11 @@ import json
 import pytest
 
 from deploy.cli import main
-from distributed.run_summary import BestEval, RunSummary, summary_lines, write_summary
+from deploy.evaluate_checkpoint import evaluate_checkpoint
+from distributed.config import ExperimentConfig
+from distributed.evaluation import EVAL_SEED_OFFSET
+from distributed.local_run import LocalTrainer
+from distributed.run_summary import BestEval, ReferenceEval, RunSummary, summary_lines, write_summary
 
 QUICK = [
     "agent.actor_hidden=[32, 32]",
@@ -78,6 +82,7 @@ def test_the_lines_of_a_diverged_run_without_a_checkpoint(tmp_path) -> None:
         checkpoint=None,
         best_dir=None,
         best=(BestEval("ship", "success", 0.5, -12.0, 4000, 61.0),),
+        references=(ReferenceEval("ship", "deploy/policies/Ship-X", "success", 0.995, 80.0),),
         no_update=None,
         eval_command=None,
         view_commands=(),
@@ -88,6 +93,39 @@ def test_the_lines_of_a_diverged_run_without_a_checkpoint(tmp_path) -> None:
         f"stopped: {summary.stop_reason}",
     ]
     assert "checkpoint: none written" in lines
-    assert "  ship: best evaluation success 50% (mean return -12.00) at 4000 env steps, 0:01:01" in lines
+    assert "  ship: best evaluation success 50.0% (mean return -12.00) at 4000 env steps, 0:01:01" in lines
+    assert "  ship: deploy/policies/Ship-X on the same evaluation: success 99.5% (mean return 80.00)" in lines
     assert not any(x.startswith(("evaluate:", "view:")) for x in lines)
     assert json.loads(write_summary(summary).read_text())["best"][0]["value"] == 0.5
+
+
+@pytest.mark.timeout(120)
+def test_compare_with_flies_the_reference_on_the_runs_own_evaluation_at_the_end(tmp_path, capsys) -> None:
+    """The reference's figure is the one ``tether eval`` gives it on the run's evaluation episodes."""
+    first, second = tmp_path / "first", tmp_path / "second"
+    assert _train_local(first, "--max-env-steps", "400") == 0
+    evals = ["--set", "run.eval_episodes=3", "--set", "run.eval_every_s=0.5", "--set", "run.seed=4"]
+    assert (
+        _train_local(second, "--max-env-steps", "400", "--set", f"compare_with={first}/checkpoint", *evals)
+        == 0
+    )
+    out = capsys.readouterr().out
+    (ref,) = json.loads((second / "summary.json").read_text())["references"]
+    independent, _ = evaluate_checkpoint(first / "checkpoint", episodes=3, seed=4 + EVAL_SEED_OFFSET)
+    assert ref["task"] == "Pendulum-v1" and ref["policy"] == f"{first}/checkpoint"
+    assert ref["value"] == ref["mean_return"] == pytest.approx(independent.mean_return, rel=1e-6)
+    assert (
+        f"  Pendulum-v1: {first}/checkpoint on the same evaluation: mean return {ref['mean_return']:.2f}"
+        in out
+    )
+
+
+def test_a_reference_that_does_not_fit_the_task_is_refused_before_the_run_starts(tmp_path) -> None:
+    cfg = ExperimentConfig.model_validate(
+        {"env": {"id": "Pendulum-v1"}, "compare_with": "deploy/policies/Ship-PathPlanning-v0"}
+    )
+    with pytest.raises(ValueError, match=r"compare_with: deploy/policies/Ship-PathPlanning-v0 maps \d+ obs"):
+        LocalTrainer(cfg, tmp_path / "run")
+    with pytest.raises(ValueError, match="compare_with: cannot load nowhere"):
+        LocalTrainer(cfg.model_copy(update={"compare_with": "nowhere"}), tmp_path / "run")
+    assert not (tmp_path / "run").exists()  # refused before the run folder was made

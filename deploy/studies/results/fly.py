@@ -9,10 +9,10 @@ from pathlib import Path
 from actors.evaluate import EvalResult, evaluate
 from actors.scenario_eval import as_eval_result, run_scenarios
 from deploy.config_loader import merge_trees
-from deploy.evaluate_checkpoint import load_policy
 from deploy.studies.mav_baselines import throttle_results
 from deploy.studies.results.plan import Row
 from deploy.studies.ship_baselines import reference_policies
+from distributed.checkpoints import load_policy
 from envs.factory import make_vector_env
 from envs.mav.baselines import AttitudePD, UniformRandom
 from envs.mav.config import MavConfig
