@@ -170,13 +170,18 @@ def test_a_sim_actor_acts_on_while_its_weight_store_is_gone_and_takes_the_next_w
         except ray.exceptions.RayActorError:
             break
         assert time.monotonic() < deadline, "the killed weight store still answers"
-    before = actor.loop.env_steps
-    for _ in range(20):
+    before, deadline = actor.loop.env_steps, time.monotonic() + 30
+    while weights.failures == 0:  # polls answer as Ray delivers them: step until the failure is seen
         actor.step()  # must not raise: a failed poll costs that poll only
-    assert weights.failures >= 1 and actor.loop.env_steps > before and actor.loop.policy.version <= 2
+        assert time.monotonic() < deadline, "no poll of the killed store failed"
+    for _ in range(20):
+        actor.step()  # and the actor acts on after it
+    assert actor.loop.env_steps > before + 20 and actor.loop.policy.version <= 2
     fresh = RemoteWeightStore.options(num_cpus=0).remote()  # the learner's next store (a restart)
     publish(fresh, task.task_name, PolicyWeights(3, params), timeout_s=30)
     weights.store = fresh
-    for _ in range(20):
+    deadline = time.monotonic() + 30
+    while actor.loop.policy.version < 3:  # the fresh store's offer, then its weights
         actor.step()
-    assert actor.loop.policy.version == 3
+        assert time.monotonic() < deadline, f"still on v{actor.loop.policy.version} 30 s after the new store"
+    assert actor.loop.policy.version == 3 and weights.store is fresh
