@@ -71,8 +71,9 @@ def test_best_by_success_needs_an_env_that_reports_success(tmp_path):
 @pytest.mark.slow
 def test_short_train_then_eval_json_and_corrupt_checkpoint(tmp_path):
     run_dir = tmp_path / "run"
-    out = _tether(
+    out = _tether(  # one process (--local): a Ray run's CLI is the SIGTERM test's
         "train",
+        "--local",
         "--config",
         "pendulum",
         "--run-dir",
