@@ -18,6 +18,7 @@ from envs.ship.scenarios import (
     short,
     yaml_problem,
 )
+from envs.trees import merge_trees
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 CONFIG_LIMITS = DocumentLimits(max_values=100_000, max_chars=1_000_000, max_depth=32)
@@ -89,17 +90,6 @@ def format_validation_error(source: str, err: ValidationError) -> str:
     kind = "unknown key" if first["type"] == "extra_forbidden" else " ".join(first["msg"].split())
     more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
     return f"{source}: {short(where, 200)}: {short(kind, 300)}{more}"
-
-
-def merge_trees(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
-    """``override`` laid over ``base``: mappings merge key by key; a list or a scalar replaces."""
-    merged = dict(base)
-    for key, value in override.items():
-        below = merged.get(key)
-        merged[key] = (
-            merge_trees(below, value) if isinstance(below, dict) and isinstance(value, dict) else value
-        )
-    return merged
 
 
 def _read_tree(file: Path) -> dict[str, Any]:

@@ -14,6 +14,7 @@ from typing import Any
 from envs.batched import register_task
 from envs.ship.config import GoalConfig, ObstacleConfig, ShipTaskConfig
 from envs.ship.tasks import ShipTask
+from envs.trees import merge_trees
 
 DEFAULTS = {
     "tether/Ship-PathPlanning-v0": ShipTaskConfig(goal=GoalConfig()),
@@ -26,15 +27,6 @@ DEFAULTS = {
 MAX_EPISODE_STEPS = 600  # control periods (600 s at the default 1 s)
 
 
-def _merged(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
-    """``base`` with ``update`` merged in key by key, nested dicts recursively (``None`` clears a part)."""
-    out = dict(base)
-    for key, value in update.items():
-        nested = isinstance(value, dict) and isinstance(out.get(key), dict)
-        out[key] = _merged(out[key], value) if nested else value
-    return out
-
-
 def task_config(
     env_id: str, config: ShipTaskConfig | dict[str, Any] | None = None, **fields: Any
 ) -> ShipTaskConfig:
@@ -44,7 +36,7 @@ def task_config(
     """
     if isinstance(config, ShipTaskConfig):
         config = config.model_dump()
-    merged = _merged(_merged(DEFAULTS[env_id].model_dump(), config or {}), fields)
+    merged = merge_trees(merge_trees(DEFAULTS[env_id].model_dump(), config or {}), fields)
     return ShipTaskConfig.model_validate(merged)
 
 

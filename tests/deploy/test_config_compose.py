@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from deploy.cli import main
-from deploy.config_loader import CONFIG_DIR, MAX_CONFIG_FILES, ConfigError, load_config, merge_trees
+from deploy.config_loader import CONFIG_DIR, MAX_CONFIG_FILES, ConfigError, load_config
 
 
 def _write(folder, name: str, text: str):
@@ -16,26 +16,6 @@ def _write(folder, name: str, text: str):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
     return path
-
-
-# --- the merge ------------------------------------------------------------------------------------------
-
-
-def test_mappings_merge_and_the_override_wins():
-    base = {"agent": {"tau": 0.1, "gamma": 0.9}, "run": {"seed": 1}}
-    assert merge_trees(base, {"agent": {"tau": 0.2}}) == {
-        "agent": {"tau": 0.2, "gamma": 0.9},
-        "run": {"seed": 1},
-    }
-    assert base == {"agent": {"tau": 0.1, "gamma": 0.9}, "run": {"seed": 1}}  # the base is left as it was
-
-
-def test_lists_and_scalars_replace_and_a_mapping_replaces_a_scalar():
-    merged = merge_trees(
-        {"hidden": [1, 2, 3], "noise": "ou", "x": {"a": 1}}, {"hidden": [4], "noise": {"k": 1}}
-    )
-    assert merged == {"hidden": [4], "noise": {"k": 1}, "x": {"a": 1}}
-    assert merge_trees({"x": {"a": 1}}, {"x": None}) == {"x": None}
 
 
 # --- extends ----------------------------------------------------------------------------------------------

@@ -8,7 +8,6 @@ from pathlib import Path
 
 from actors.evaluate import EvalResult, evaluate
 from actors.scenario_eval import as_eval_result, run_scenarios
-from deploy.config_loader import merge_trees
 from deploy.studies.mav_baselines import throttle_results
 from deploy.studies.results.plan import Row
 from deploy.studies.ship_baselines import reference_policies
@@ -18,6 +17,7 @@ from envs.mav.baselines import AttitudePD, UniformRandom
 from envs.mav.config import MavConfig
 from envs.ship.baselines import Policy
 from envs.ship.scenarios import Scenario, layout_scenarios, random_scenarios, suite
+from envs.trees import merge_trees
 
 POLICIES = Path(__file__).resolve().parents[2] / "policies"
 
