@@ -153,6 +153,14 @@ class RunConfig(_Strict):
         "the run stops with a checkpoint; shorter outages are retried or skipped and counted",
     )  # fmt: skip
 
+    def limit_reached(self, env_steps: int, seconds: float) -> str | None:
+        """Which of ``max_env_steps`` / ``max_seconds`` a run ``seconds`` into it has reached, if one."""
+        if self.max_env_steps is not None and env_steps >= self.max_env_steps:
+            return f"reached max_env_steps={self.max_env_steps}"
+        if self.max_seconds is not None and seconds >= self.max_seconds:
+            return f"reached max_seconds={self.max_seconds:g}"
+        return None
+
 
 class ClusterConfig(_Strict):
     """Where the run executes: a local embedded Ray (no address) or an existing cluster."""

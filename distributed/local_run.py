@@ -23,7 +23,7 @@ from distributed.config import ExperimentConfig
 from distributed.evaluation import EVAL_SEED_OFFSET, evaluate_weights
 from distributed.replay_client import ReplayClient
 from distributed.rig_actor import RigHandle
-from distributed.run import Trainer
+from distributed.run_loop import RunLoop
 from distributed.shard import ReplayShard
 from distributed.sim_actor import SimActor
 from distributed.task_state import TaskState
@@ -48,10 +48,9 @@ def unsupported(cfg: ExperimentConfig) -> list[str]:
     return out
 
 
-class LocalTrainer(Trainer):
-    """A :class:`Trainer` whose replay, weight store and actors live in this process. Its actors have no
-    Ray task (``TaskState.runs`` stays empty), so the inherited supervision has nothing to restart: an
-    actor's failure ends the run, with its checkpoint."""
+class LocalTrainer(RunLoop):
+    """A :class:`RunLoop` whose replay, weight store and actors live in this process. Its actors have no
+    Ray task to restart: an actor's failure ends the run, with its checkpoint."""
 
     REFRESH_S = 0.0  # counts are a function call away: read them every loop
 
@@ -90,6 +89,9 @@ class LocalTrainer(Trainer):
             )
             task.actors.append(actor)
         self._learner_threads()
+
+    def _supervise(self, task: TaskState) -> None:
+        """Nothing to restart: an actor that fails raises in :meth:`_idle` and ends the run."""
 
     def _insert_demos(self, task: TaskState) -> None:
         for key, batch in task.demos:

@@ -8,6 +8,9 @@ import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from distributed.config import ExperimentConfig
+from distributed.task_state import TaskState
+
 SUMMARY_FILE = "summary.json"
 
 
@@ -37,6 +40,17 @@ class ReferenceEval:
 
 
 @dataclass(frozen=True)
+class RunEnd:
+    """How a run ended: why, and its counts (``inserted``: the rows each task's replay took in)."""
+
+    stop_reason: str
+    env_steps: int
+    updates: int
+    elapsed_s: float
+    inserted: dict[str, int]
+
+
+@dataclass(frozen=True)
 class RunSummary:
     """What ``tether train`` prints last and writes to ``RUN_DIR/summary.json``."""
 
@@ -52,6 +66,54 @@ class RunSummary:
     no_update: str | None  # why the learner never updated, when it did not
     eval_command: str | None
     view_commands: tuple[str, ...]  # empty without a saved recording
+
+
+def summarize(
+    cfg: ExperimentConfig,
+    run_dir: Path,
+    tasks: dict[str, TaskState],
+    ended: RunEnd,
+    references: tuple[ReferenceEval, ...],
+) -> RunSummary:
+    """The summary of the run in ``run_dir`` that ``ended`` so, from its tasks and the folders on disk."""
+    best = tuple(
+        BestEval(n, cfg.run.best_by, t.best_key[0], t.best_return, *t.best_at)
+        for n, t in tasks.items()
+        if t.best_at is not None
+    )
+    checkpoint, best_dir = run_dir / "checkpoint", run_dir / "best"
+    has = {d: (d / "meta.json").is_file() for d in (checkpoint, best_dir)}
+    evaluated = best_dir if has[best_dir] else checkpoint if has[checkpoint] else None
+    saved = cfg.rerun.mode == "save"
+    return RunSummary(
+        run_dir=str(run_dir),
+        stop_reason=ended.stop_reason,
+        env_steps=ended.env_steps,
+        updates=ended.updates,
+        elapsed_s=ended.elapsed_s,
+        checkpoint=str(checkpoint) if has[checkpoint] else None,
+        best_dir=str(best_dir) if has[best_dir] else None,
+        best=best,
+        references=references,
+        no_update=None if ended.updates else why_no_update(ended, cfg.replay.min_size),
+        eval_command=None if evaluated is None else f"tether eval --checkpoint {evaluated}",
+        view_commands=(f"tether view {run_dir}", f"tether view {run_dir} --web") if saved else (),
+    )
+
+
+def why_no_update(ended: RunEnd, min_size: int) -> str:
+    """The likely reason the learner never updated, from what the run counted."""
+    if ended.env_steps == 0:
+        return (
+            "no env step reached the replay: the run ended while its actors were starting "
+            "(give it more --max-seconds)"
+        )
+    if any(n < min_size for n in ended.inserted.values()):
+        return (
+            f"the replay held {ended.env_steps} env steps, fewer than replay.min_size={min_size}: "
+            "train longer, or lower replay.min_size"
+        )
+    return "the replay held enough rows, but no batch was sampled before the run stopped"
 
 
 def write_summary(summary: RunSummary) -> Path:

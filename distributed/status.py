@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import json
+import math
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
+
+from distributed.task_state import TaskState
 
 
 def merge_replay_stats(per_shard: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
@@ -22,6 +26,70 @@ def merge_replay_stats(per_shard: list[dict[str, Any]]) -> dict[str, dict[str, A
             for actor, v in st["actor_versions"].items():
                 m["actor_versions"][actor] = max(v, m["actor_versions"].get(actor, 0))
     return merged
+
+
+@dataclass(frozen=True)
+class RunCounts:
+    """The run's counts at a status: env steps and updates, their rates since the last status, and the
+    failed calls per remote part."""
+
+    env_steps: int
+    updates: int
+    env_steps_per_s: float
+    updates_per_s: float
+    remote_failures: dict[str, int]
+
+
+def run_snapshot(
+    counts: RunCounts,
+    tasks: dict[str, TaskState],
+    replay: dict[str, dict[str, Any]],
+    losses: dict[str, dict[str, float]],
+    rig: dict[str, Any] | None,
+) -> dict[str, Any]:
+    """What a status shows and ``metrics.jsonl`` keeps: ``counts``, and per task its replay (merged
+    ``replay`` stats; empty if the replay did not answer), learner, evaluation and last ``losses``."""
+    per_task = {}
+    for n, t in tasks.items():
+        st = replay.get(n, {"size": {}, "actor_versions": {}, "sampled": {}})
+        per_task[n] = {
+            "replay_size": st["size"],
+            "sampled": st["sampled"],
+            "version": t.learner.version,
+            "updates": t.learner.updates,
+            "policy_lag": {a: t.learner.version - v for a, v in st["actor_versions"].items()},
+            "eval_return": t.eval_return,
+            "eval_success": t.eval_success,
+            "eval_survival": t.eval_survival,
+            "best_return": t.best_return if math.isfinite(t.best_return) else None,
+            "actor_restarts": t.restarts,
+            **losses.get(n, {}),
+        }
+    return {
+        "env_steps": counts.env_steps,
+        "updates": counts.updates,
+        "env_steps_per_s": counts.env_steps_per_s,
+        "updates_per_s": counts.updates_per_s,
+        "tasks": per_task,
+        "remote_failures": dict(counts.remote_failures),
+        **({"rig": rig} if rig is not None else {}),
+    }
+
+
+class StatusClock:
+    """When the next status is due (every ``every_s``), and the env-step and update rates since the last."""
+
+    def __init__(self, every_s: float, t0: float, updates: int) -> None:
+        self.every_s, self.at, self.env_steps, self.updates = every_s, t0, 0, updates
+
+    def rates(self, now: float, env_steps: int, updates: int) -> tuple[float, float] | None:
+        """``(env steps/s, updates/s)`` since the last status if one is due now (it then counts as given)."""
+        dt = now - self.at
+        if dt < self.every_s:
+            return None
+        rates = ((env_steps - self.env_steps) / dt, (updates - self.updates) / dt)
+        self.at, self.env_steps, self.updates = now, env_steps, updates
+        return rates
 
 
 def status_line(snapshot: dict[str, Any]) -> str:

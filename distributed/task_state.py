@@ -8,8 +8,10 @@ from typing import Any
 
 from actors.policy import LocalPolicy
 from distributed.checkpoints import LearnerSnapshot
-from distributed.config import TaskConfig
-from distributed.env_spec import EnvSpec
+from distributed.config import ExperimentConfig, TaskConfig
+from distributed.demos import read_demos
+from distributed.env_spec import EnvSpec, env_spec
+from distributed.evaluation import load_eval_scenarios, load_reference
 from envs.ship.scenarios import Scenario
 from learner.batch import TransitionBatch
 from learner.ddpg import DDPGLearner
@@ -39,3 +41,20 @@ class TaskState:
     scenarios: list[Scenario] | None = None  # what evaluation flies instead of seeded episodes
     reference: LocalPolicy | None = None  # cfg.compare_with's policy, flown when the run ends
     cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin
+
+
+def build_tasks(cfg: ExperimentConfig) -> dict[str, TaskState]:
+    """A fresh :class:`TaskState` per task of ``cfg``, by task name: its learner (seeded ``run.seed`` +
+    its index), demos, evaluation scenarios and reference, each checked against the task's env."""
+    tasks = {}
+    for i, tc in enumerate(cfg.all_tasks()):
+        spec = env_spec(tc)
+        if cfg.run.best_by == "success" and not spec.reports_success:
+            raise ValueError(f"run.best_by: success, but {tc.env.id} reports no info['success']")
+        learner = DDPGLearner(spec.obs_dim, spec.act_dim, tc.agent, cfg.run.seed + i, spec.reward_weights)
+        demos, scenarios = read_demos(tc.demos, spec), load_eval_scenarios(tc)
+        tasks[tc.task_name] = TaskState(
+            tc, tc.task_name, learner, spec, demos=demos, scenarios=scenarios,
+            reference=load_reference(tc, spec),
+        )  # fmt: skip
+    return tasks

@@ -8,7 +8,8 @@ import pytest
 
 from deploy.cli import main
 from deploy.config_loader import load_config
-from distributed.run import Trainer, held_run
+from distributed.run import Trainer
+from distributed.run_checkpoint import held_run
 
 
 @pytest.mark.parametrize(
