@@ -19,7 +19,7 @@ from learner.ddpg import DDPGLearner
 
 @dataclass
 class TaskState:
-    """One task of a run (:class:`distributed.run.Trainer` holds one per task)."""
+    """One task of a run (:class:`distributed.run_loop.RunLoop` holds one per task)."""
 
     cfg: TaskConfig
     name: str
