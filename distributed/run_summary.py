@@ -7,9 +7,11 @@ import json
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from distributed.config import ExperimentConfig
-from distributed.task_state import TaskState
+if TYPE_CHECKING:  # annotations only: the CLI reads summaries without importing the run (Ray, torch)
+    from distributed.config import ExperimentConfig
+    from distributed.task_state import TaskState
 
 SUMMARY_FILE = "summary.json"
 
