@@ -67,8 +67,9 @@ class RigEnv(gym.Env):
     ``fences`` overrides the geofence (``()``: none); by default it is ``limits.fences`` if any were given,
     else the task's own geometry widened by a slack (:func:`hardware_actor.fences.task_fences`). The
     envelope is always the rig's (``limits.envelope``), with the motor channels of the task's mixing.
-    ``clock`` faster than real time is for an emulator on the same scale; the first reset checks that the
-    mocap agrees (:class:`RigClockMismatch` otherwise, with the motors idle).
+    ``clock`` is the mocap source's too (it stamps the arrivals); faster than real time it is for an emulator
+    on the same scale; the first reset checks that the mocap agrees (:class:`RigClockMismatch` otherwise,
+    with the motors idle).
     """
 
     observation_space: spaces.Box
@@ -125,7 +126,7 @@ class RigEnv(gym.Env):
         latest = self.mocap.latest()
         if latest is None:
             return np.full(MOCAP_DIM, np.nan), float("inf")
-        age = self.clock.now() - latest.received_at * self.clock.time_scale  # received_at: wall seconds
+        age = self.clock.now() - latest.received_at  # the mocap source stamps arrivals on this clock
         return np.asarray(latest.frame.values), age
 
     def _tick(self) -> float:
@@ -220,7 +221,7 @@ class RigEnv(gym.Env):
         last = self.mocap.latest()
         if first is None or last is None or last.received_at <= first.received_at:
             return None
-        waited = (last.received_at - first.received_at) * self.clock.time_scale
+        waited = last.received_at - first.received_at
         return (last.frame.stamp - first.frame.stamp) / waited
 
     def _observe(self) -> tuple[np.ndarray, np.ndarray]:

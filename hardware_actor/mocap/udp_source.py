@@ -1,11 +1,11 @@
 """Receive mocap datagrams on a UDP socket in a thread; keep the newest valid frame and count the rest.
 
 A frame is accepted when it is newer than the last accepted one and its clock offset (capture stamp less
-arrival time) is within ``jump_s`` of that frame's, so a single future-stamped (or far-late) datagram is
-dropped (``clock_jump``) instead of locking out every later one. A stream whose clock really stepped
-(the Vicon's clock set, forward or back) is re-synced once ``resync_frames`` consecutive frames agree
-among themselves (``resyncs``); until then the newest accepted frame ages and the safety layer trips on
-stale mocap, so nothing unverified is flown on.
+arrival, both in rig seconds: arrivals are stamped on the source's clock) is within ``jump_s`` of that
+frame's, so a single future-stamped (or far-late) datagram is dropped (``clock_jump``) instead of locking
+out every later one. A stream whose clock really stepped (the Vicon's clock set, forward or back) is
+re-synced once ``resync_frames`` consecutive frames agree among themselves (``resyncs``); until then the
+newest accepted frame ages and the safety layer trips on stale mocap, so nothing unverified is flown on.
 """
 
 from __future__ import annotations
@@ -16,13 +16,13 @@ import time
 from collections import Counter
 from dataclasses import dataclass
 
-from hardware_actor.clock import REAL_TIME, RigClock
+from hardware_actor.clock import REAL_TIME, Clock
 from hardware_actor.mocap.wire import MAX_DATAGRAM_BYTES, MocapFrame, MocapFrameError, decode
 
 
 @dataclass(frozen=True)
 class Received:
-    """A valid frame and the local ``time.monotonic()`` at which it arrived."""
+    """A valid frame and the rig time (s, on the source's clock) at which it arrived."""
 
     frame: MocapFrame
     received_at: float
@@ -33,11 +33,11 @@ class UdpMocapSource:
 
     Datagrams that are too large, undecodable, off-schema, non-finite, not newer than the last accepted
     stamp or off its clock are dropped and counted in ``dropped`` by reason; the thread never dies on bad
-    input. ``clock`` is the scale the stamps run on (rig seconds, :mod:`hardware_actor.clock`).
+    input. Arrivals are stamped on ``clock``, the rig clock the stamps run on (:mod:`hardware_actor.clock`).
     """
 
     def __init__(
-        self, host: str = "127.0.0.1", port: int = 0, *, clock: RigClock = REAL_TIME, jump_s: float = 0.1,
+        self, host: str = "127.0.0.1", port: int = 0, *, clock: Clock = REAL_TIME, jump_s: float = 0.1,
         resync_frames: int = 3,
     ) -> None:  # fmt: skip
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -91,7 +91,7 @@ class UdpMocapSource:
                 continue
             except OSError:
                 return
-            self._accept(data, time.monotonic())
+            self._accept(data, self.clock.now())
 
     def _accept(self, data: bytes, now: float) -> None:
         try:
@@ -99,7 +99,7 @@ class UdpMocapSource:
         except MocapFrameError as exc:
             self.dropped[exc.reason] += 1
             return
-        offset = frame.stamp - now * self.clock.time_scale
+        offset = frame.stamp - now
         with self._cond:
             latest = self._latest
             if latest is None or (

@@ -15,6 +15,7 @@ from hardware_actor.mocap.udp_source import UdpMocapSource
 from hardware_actor.mocap.wire import MocapFrame, encode
 from hardware_actor.ros_bridge.common import load_config
 from hardware_actor.ros_bridge.launch import RosCore, free_port
+from tests.hardware_actor.manual_clock import ManualClock
 
 
 def frame(seq: int, stamp: float | None = None) -> MocapFrame:
@@ -137,19 +138,15 @@ def test_scattered_outliers_never_resync() -> None:
         assert source.resyncs == 0 and source.dropped["clock_jump"] == 3 and source.latest().frame.seq == 19
 
 
-def test_the_clock_offset_is_judged_on_the_sources_time_scale() -> None:
-    """At time_scale 3 the stamps advance 3 s per wall second: that is the stream's clock, not a jump (on
-    the wall clock, 60 ms apart, each frame would look 120 ms off its predecessor)."""
-    from hardware_actor.clock import RigClock
-
-    for scale, accepted in ((3.0, 10), (1.0, 1)):
-        with UdpMocapSource(clock=RigClock(scale)) as source:
-            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+def test_the_clock_offset_is_judged_on_the_sources_clock() -> None:
+    """A 5 Hz stream whose stamps advance with the source's rig clock is one stream; one whose stamps
+    advance 3 s per rig second (an emulator at 3 x against an actor at 1 x) is 400 ms off its predecessor
+    at each frame: dropped, never re-synced. (Judged on the wall, where the frames arrive ms apart, both
+    streams would be dropped.)"""
+    for rate, accepted in ((1.0, 10), (3.0, 1)):
+        clock = ManualClock()
+        with UdpMocapSource(clock=clock) as source:
             for i in range(10):
-                sock.sendto(encode(frame(i, 3.0 * time.time())), source.address)
-                time.sleep(0.06)  # a 16 Hz stream on the rig's 3 x clock
-            sock.close()
-            deadline = time.monotonic() + 5.0
-            while source.accepted + sum(source.dropped.values()) < 10 and time.monotonic() < deadline:
-                time.sleep(0.005)
+                clock.sleep(0.2)  # the frame arrives at this rig time: the clock waits for the source
+                _send_until(source, [encode(frame(i, 500.0 + rate * clock.now()))], want=i + 1)
             assert source.accepted == accepted and source.resyncs == 0
