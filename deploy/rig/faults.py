@@ -524,14 +524,15 @@ def estop_during_train(lib: Path, tmp: Path) -> Row:
         out, _ = train.communicate(timeout=120)
     after = [r for r in rows if r["ended_at"] > stopped]  # episodes whose last step ended after the stop
     status = _rig_status(run)
-    latency = after[0]["ended_at"] - stopped if after else 0.0
-    # the one in flight ends within a period (on the e-stop, or on a trip in that same period); none after
-    ok = len(after) <= 1 and latency <= PERIOD_S + 0.05
-    ok = ok and status.get("flying") is False and str(stop_file) in (status.get("estop") or "")
+    latency = after[0]["ended_at"] - stopped if after else 0.0  # a wall figure, printed only
+    # the one in flight ends (on the e-stop, or on a trip in that same period); none starts after it. That
+    # it ends at the tick of the period the stop fell in is test_hw_rig_env_clock's, on a manual clock; the
+    # stop's wall latency is the rig latency benchmark's
+    ok = len(after) <= 1 and status.get("flying") is False and str(stop_file) in (status.get("estop") or "")
     return Row(
         "tether rig stop during a tether train flight",
-        "the episode in flight in the Ray rig actor ends within one control period (estop, truncated); no "
-        "new episode until the stop file is cleared",
+        "the episode in flight in the Ray rig actor ends on the stop (estop, truncated); no new episode "
+        "until the stop file is cleared",
         (
             f"the episode in flight ended {1000 * latency:.0f} ms after the stop file "
             f"({after[0]['steps']} steps, safety {after[0]['safety']})"

@@ -93,15 +93,13 @@ def test_an_unreachable_learner_holds_the_rig_idle_and_loses_nothing(
 
 @pytest.mark.slow
 @pytest.mark.ray
-def test_tether_rig_stop_stops_a_tether_train_flight_within_a_period(
-    firmware_lib: Path, tmp_path: Path
-) -> None:
+def test_tether_rig_stop_stops_a_tether_train_flight(firmware_lib: Path, tmp_path: Path) -> None:
     row = run("estop_train", firmware_lib, tmp_path)
     d = row.data
-    # the stop file is written just after a transition was spooled, so an episode is in flight: its last
-    # step ends within one period (on the e-stop, or on a trip that came in that same period); no episode
-    # starts after the stop
-    assert len(d["after"]) <= 1 and d["latency_s"] <= 0.2 + 0.05, (d["after"], d["tail"][-2000:])
+    # the stop file is written just after a transition was spooled, so an episode is in flight: it ends
+    # (on the e-stop, or on a trip that came in that same period) and no episode starts after the stop.
+    # Within a period: test_hw_rig_env_clock.py on a manual clock; the wall latency: deploy.bench.rig_latency
+    assert len(d["after"]) <= 1, (d["after"], d["tail"][-2000:])
     assert d["status"]["flying"] is False and d["status"]["link_faults"].get("estop", 0) <= 1
     assert "tether rig stop --clear" in d["status"]["estop"] and row.passed
 

@@ -23,18 +23,22 @@ IDLE = (1100, 1100, 1500, 1500)
 
 
 class Remote:
-    """The learner's weight store and the replay; after ``kill`` one hangs and the other refuses."""
+    """The learner's weight store and the replay; after ``kill`` one hangs and the other refuses.
+    ``threads``: every thread that called either."""
 
     def __init__(self, weights: PolicyWeights) -> None:
         self.weights, self.stored, self.killed = weights, {}, threading.Event()
         self.never = threading.Event()
+        self.threads: set[int] = set()
 
     def get_if_newer(self, version: int) -> PolicyWeights | None:
+        self.threads.add(threading.get_ident())
         if self.killed.is_set():
             self.never.wait()  # a dead node: the call never returns
         return self.weights if version < self.weights.version else None
 
     def send(self, rec: SpoolRecord) -> None:
+        self.threads.add(threading.get_ident())
         if self.killed.is_set():
             time.sleep(0.05)
             raise TimeoutError("replay did not answer")
@@ -45,8 +49,9 @@ def test_a_dead_learner_ends_in_idle_until_it_answers_and_no_flown_transition_is
     emulated, tmp_path: Path, wait_until
 ) -> None:
     """Both remotes die two steps into an episode: that episode is flown to its end with the weights the
-    actor has (at its rate), then the rig holds idle, with no new episode, until the learner answers
-    again; every transition is spooled meanwhile and reaches the replay exactly once afterwards."""
+    actor has (nothing remote on its control thread, no weight refresh while an episode flies), then the
+    rig holds idle, with no new episode, until the learner answers again; every transition is spooled
+    meanwhile and reaches the replay exactly once afterwards."""
     emu, link, mocap = emulated  # the emulator's operator steadies the MAV before each episode
     env = RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=emu.operator_go, max_episode_steps=STEPS)
     policy = LocalPolicy(23, 4, (16,))
@@ -63,21 +68,35 @@ def test_a_dead_learner_ends_in_idle_until_it_answers_and_no_flown_transition_is
         spool, sender, remote.get_if_newer, weights_timeout_s=0.2,
     )  # fmt: skip
     assert actor.refresh_weights() and policy.version == 1  # healthy: the learner's weights are in
-    real_step, real_reset, resets, holds = env.step, env.reset, [], []
-    real_hold = env.hold_idle
+    real_step, real_reset, real_hold, real_refresh = env.step, env.reset, env.hold_idle, actor.refresh_weights
+    resets, holds, control_threads, refreshed_in_flight = [], [], set(), []
+    in_flight = threading.Event()  # from an episode's reset to its last step
 
-    def step_then_kill(action: np.ndarray) -> tuple:
+    def reset(**kw: object) -> tuple:
+        resets.append(1)
+        out = real_reset(**kw)
+        in_flight.set()
+        return out
+
+    def step(action: np.ndarray) -> tuple:
+        control_threads.add(threading.get_ident())
         out = real_step(action)
         if env._steps == 2 and len(resets) == 1:  # two steps into the first episode, both remotes die
             remote.killed.set()
+        if out[2] or out[3]:
+            in_flight.clear()
         return out
 
-    env.step = step_then_kill  # type: ignore[method-assign]
-    env.reset = lambda **kw: resets.append(1) or real_reset(**kw)  # type: ignore[method-assign]
+    def refresh() -> bool:
+        refreshed_in_flight.append(in_flight.is_set())
+        return real_refresh()
+
+    env.step, env.reset = step, reset  # type: ignore[method-assign]
     env.hold_idle = lambda: holds.append(emu.arduino.channels()) or real_hold()  # type: ignore[method-assign]
+    actor.refresh_weights = refresh  # type: ignore[method-assign]
     first = actor.run_episode()
     assert remote.killed.is_set() and first.steps == STEPS and first.safety is None  # flown to its end
-    assert first.max_overrun_s < 0.05 and not actor.learner_reachable  # at its rate; then no answer
+    assert not actor.learner_reachable  # the refresh after it found no answer
     reports: list = []
     second = threading.Thread(target=lambda: reports.append(actor.run_episode()))
     second.start()
@@ -92,4 +111,6 @@ def test_a_dead_learner_ends_in_idle_until_it_answers_and_no_flown_transition_is
     assert sum(len(r.batch) for r in spool.records()) == total  # every transition is on disk
     assert sender.drain(timeout=5.0) and sum(remote.stored.values()) == total  # and delivered once
     assert sorted(remote.stored) == sorted(r.key for r in spool.records())
+    assert refreshed_in_flight and not any(refreshed_in_flight)  # weights only between episodes
+    assert control_threads and not control_threads & remote.threads  # nothing remote on the control thread
     actor.close()

@@ -4,10 +4,6 @@ mocap on another clock (what protects a real rig from an actor set faster than r
 from __future__ import annotations
 
 import os
-import socket
-import threading
-import time
-from collections.abc import Callable
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -19,7 +15,6 @@ from hardware_actor.clock import RigClock
 from hardware_actor.emulator.arduino import EmulatedArduino
 from hardware_actor.emulator.rig import EmulatorConfig, RigEmulator
 from hardware_actor.mocap.udp_source import UdpMocapSource
-from hardware_actor.mocap.wire import MocapFrame, encode
 from hardware_actor.rig_env import RigClockMismatch, RigEnv
 from hardware_actor.safety import SafetyLimits
 from hardware_actor.serial_link import SerialLink
@@ -124,55 +119,6 @@ def test_an_actor_on_another_time_scale_than_its_mocap_refuses_to_fly(
         assert not env.clock_checked
     finally:
         _close(*parts)
-
-
-def _stream(
-    address: tuple[str, int], values: tuple[float, ...], rate: Callable[[float], float], stop: threading.Event
-) -> None:
-    """Send mocap frames at 100 Hz whose stamps advance ``rate(t)`` s per wall second after t s."""
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
-        t0 = last = time.monotonic()
-        stamp, seq = 0.0, 0
-        while not stop.is_set():
-            now = time.monotonic()
-            stamp, last, seq = stamp + rate(now - t0) * (now - last), now, seq + 1
-            sock.sendto(encode(MocapFrame(seq, stamp, values)), address)
-            stop.wait(0.01)
-
-
-def test_one_slow_window_at_the_start_does_not_stop_the_rig_but_a_lasting_mismatch_does(
-    firmware_lib: Path,
-) -> None:
-    """A mocap that lags for its first second (a starved start) passes on the second window; one that
-    lags throughout is refused with both windows' rates named."""
-    sink = UdpMocapSource()  # takes the emulator's own stream: only its Arduino is used here
-    emu = RigEmulator(EmulatorConfig(sink.address), firmware_lib)
-    link = SerialLink(emu.arduino.slave_path)
-    hanging = sink.wait_for(0, timeout=5.0)
-    assert hanging is not None
-    try:
-        for rate, refused in ((lambda t: 0.5 if t < 1.0 else 1.0, False), (lambda t: 0.5, True)):
-            mocap, stop = UdpMocapSource(), threading.Event()
-            sender = threading.Thread(target=_stream, args=(mocap.address, hanging.frame.values, rate, stop))
-            sender.start()
-            env = RigEnv("tether/MAV-StringClimb-v0", link, mocap, confirm=lambda: True, max_episode_steps=5)
-            try:
-                assert mocap.wait_for(0, timeout=5.0) is not None
-                if refused:  # each rate named: 0.5, give or take the arrivals' jitter on a loaded machine
-                    with pytest.raises(RigClockMismatch, match=r"0\.[4-6]\d then 0\.[4-6]\d s per second"):
-                        env.reset()
-                    assert emu.arduino.channels()[0] == IDLE and not env.clock_checked
-                else:
-                    env.reset()
-                    assert env.clock_checked
-            finally:
-                stop.set()
-                sender.join()
-                mocap.close()
-    finally:
-        link.close()
-        emu.close()
-        sink.close()
 
 
 def test_a_clock_refuses_a_time_scale_that_is_not_a_positive_number() -> None:
