@@ -6,8 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actors.policy import LocalPolicy
-from actors.rollout import Rollout, noise_free, space_box
+from actors.rollout import Policy, Rollout, noise_free, space_box
 from envs.factory import make_vector_env
 
 
@@ -41,7 +40,7 @@ class EvalResult:
 
 
 def evaluate(
-    env_id: str, policy: LocalPolicy, *, episodes: int, seed: int, env_kwargs: dict | None = None
+    env_id: str, policy: Policy, *, episodes: int, seed: int, env_kwargs: dict | None = None
 ) -> EvalResult:
     """Run ``episodes`` noise-free episodes (one per parallel env) and report their outcomes."""
     env = make_vector_env(env_id, episodes, **(env_kwargs or {}))

@@ -3,20 +3,23 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Generic, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from actors.chunker import TransitionChunker
 from actors.noise import ActionNoise
-from actors.policy import LocalPolicy
-from actors.rollout import Rollout
+from actors.rollout import Rollout, VersionedPolicy
 from envs.factory import BoxVectorEnv
 from learner.batch import TransitionBatch
 
+P = TypeVar("P", bound=VersionedPolicy)
 
-class ActingLoop:
-    """Steps one vector env with the local policy plus exploration noise and emits transition chunks.
+
+class ActingLoop(Generic[P]):
+    """Steps one vector env with a policy (``P``: the local policy, a scripted controller) plus exploration
+    noise and emits transition chunks.
 
     Usage::
 
@@ -31,7 +34,7 @@ class ActingLoop:
     def __init__(
         self,
         env: BoxVectorEnv,
-        policy: LocalPolicy,
+        policy: P,
         noise: ActionNoise,
         chunker: TransitionChunker,
         *,

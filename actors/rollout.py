@@ -32,6 +32,12 @@ class Policy(Protocol):
         """Actions in ``[-1, 1]`` for a batch of observations, shape ``(N, act_dim)``."""
 
 
+class VersionedPolicy(Policy, Protocol):
+    """A policy that says which weights it acts with (0: none loaded, e.g. a scripted controller)."""
+
+    version: int
+
+
 def noise_free(policy: Policy) -> Choose:
     """Choose the policy's own actions (evaluation, scenarios, trajectories)."""
     return lambda obs, _info: policy.act(obs)

@@ -8,8 +8,7 @@ from typing import Any
 import numpy as np
 
 from actors.evaluate import EvalResult
-from actors.policy import LocalPolicy
-from actors.rollout import Rollout, noise_free, space_box
+from actors.rollout import Policy, Rollout, noise_free, space_box
 from envs.batched import BatchedVectorEnv
 from envs.factory import BoxVectorEnv, make_vector_env
 from envs.ship.scenarios import Scenario
@@ -44,7 +43,7 @@ def _ship_task(env: BoxVectorEnv) -> Any:
 
 
 def run_scenarios(
-    env_id: str, env_kwargs: dict, policy: LocalPolicy, scenarios: list[Scenario]
+    env_id: str, env_kwargs: dict, policy: Policy, scenarios: list[Scenario]
 ) -> tuple[list[ScenarioResult], list[np.ndarray]]:
     """Fly every scenario at once (one copy each) with the deterministic policy.
 
