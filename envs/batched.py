@@ -159,6 +159,18 @@ class BatchedVectorEnv(VectorEnv):
         return obs, reward, terminated, truncated, out
 
 
+def inner_task(env: VectorEnv) -> BatchTask:
+    """The task behind a :func:`register_task` vector env, under any frame stack; ``TypeError`` for any
+    other env (e.g. a Gymnasium ``SyncVectorEnv``)."""
+    base = env.unwrapped
+    if not isinstance(base, BatchedVectorEnv):
+        raise TypeError(f"{type(base).__name__} is not a batched task env")
+    task = base.task
+    while isinstance(task, FrameStack):
+        task = task.task
+    return task
+
+
 class SingleEnv(gym.Env):
     """A plain ``gymnasium.Env`` over a one-copy :class:`BatchTask` (same equations as the vector form)."""
 

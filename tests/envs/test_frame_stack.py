@@ -65,6 +65,17 @@ def test_the_inner_tasks_state_and_config_stay_reachable_and_the_single_env_stac
     )
 
 
+def test_inner_task_is_the_ship_task_under_any_stack_and_refuses_a_gymnasium_env():
+    from envs.batched import inner_task
+    from envs.ship import ShipTask
+
+    plain, stacked = make_vector_env(SHIP, 2), make_vector_env(SHIP, 2, frame_stack=3)
+    assert isinstance(inner_task(plain), ShipTask) and inner_task(plain) is plain.task
+    assert isinstance(inner_task(stacked), ShipTask) and inner_task(stacked) is stacked.task.task
+    with pytest.raises(TypeError, match="SyncVectorEnv is not a batched task env"):
+        inner_task(make_vector_env("Pendulum-v1", 1))
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [{"frame_stack": 0}, {"frame_stack": 2, "frame_spacing": 0}, {"frame_stack": 2.5}],
