@@ -14,9 +14,9 @@ import numpy as np
 
 from envs.mav.layout import PPM, VEL
 from hardware_actor.spool import TransitionSpool
-from learner.batch import TransitionBatch
+from learner.batch import Source, TransitionBatch
 
-DEMO = "demo"
+DEMO: Source = "demo"
 
 
 @dataclass(frozen=True)

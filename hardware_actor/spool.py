@@ -221,7 +221,8 @@ class TransitionSpool:
             os.close(folder)
 
 
-Send = Callable[[SpoolRecord], None]
+Send = Callable[[SpoolRecord], object]
+"""Delivers one record (raises or times out on failure); what it returns is ignored."""
 
 
 class SpoolSender:
