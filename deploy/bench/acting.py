@@ -11,6 +11,7 @@ import ray
 from deploy.bench.common import pendulum_config
 from distributed.actor_ports import LocalShardSink, LocalWeightSource, RayShardSink, RayWeightSource
 from distributed.config import TaskConfig
+from distributed.replay_config import ReplayConfig
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor, SimActor
 from distributed.weights import WeightStore
@@ -35,7 +36,7 @@ def _task(env_id: str, envs_per_actor: int) -> TaskConfig:
     return cfg.all_tasks()[0]
 
 
-def _shard_args(task: TaskConfig) -> tuple[dict[str, tuple[int, int]], Any]:
+def _shard_args(task: TaskConfig) -> tuple[dict[str, tuple[int, ...]], ReplayConfig]:
     env = make_vector_env(task.env.id, 1, **task.env.kwargs)
     dims = env.single_observation_space.shape[0], env.single_action_space.shape[0]
     env.close()
@@ -55,9 +56,11 @@ def local_steps_per_s(task: TaskConfig, seconds: float) -> float:
 
 def ray_steps_per_s(task: TaskConfig, num_actors: int, seconds: float) -> float:
     """Total env steps/s of ``num_actors`` sim actors inserting into one Ray replay shard."""
-    shard = ray.remote(ReplayShard).options(num_cpus=0).remote(*_shard_args(task))
-    store = ray.remote(WeightStore).options(num_cpus=0).remote()
-    actors = [
+    # Ray actor handles: Ray's stubs type their methods as plain callables (no .remote) and .options(...)
+    # .remote(...) as a handle or the class itself
+    shard: Any = ray.remote(ReplayShard).options(num_cpus=0).remote(*_shard_args(task))
+    store: Any = ray.remote(WeightStore).options(num_cpus=0).remote()
+    actors: list[Any] = [
         RemoteSimActor.options(num_cpus=task.actors.cpus_per_actor).remote(
             task,
             f"bench-{i}",

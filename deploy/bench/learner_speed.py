@@ -55,11 +55,20 @@ def _updates_per_s(update: Callable[[SampleBatch], object], batches: list[Sample
     return n / (time.perf_counter() - t0)
 
 
+def _sampled(shard: ReplayShard, batch: int) -> SampleBatch:
+    """A batch of ``batch`` rows; ``RuntimeError`` if the shard holds sampling back (it never should here:
+    ``REPLAY_OVERRIDES`` has no rate limit and a ``min_size`` of 1)."""
+    sampled = shard.sample(TASK, batch)
+    if sampled is None:
+        raise RuntimeError(f"the benchmark shard refused a batch of {batch} (check REPLAY_OVERRIDES)")
+    return sampled
+
+
 def _batch_figures(batch: int, s: SpeedSizes) -> dict[str, Any]:
     obs_dim, act_dim = PENDULUM_DIMS
     shard = ReplayShard({TASK: PENDULUM_DIMS}, pendulum_config(*REPLAY_OVERRIDES).replay)
     shard.insert(TASK, synthetic_batch(4 * batch, obs_dim, act_dim))
-    batches = [shard.sample(TASK, batch) for _ in range(DISTINCT_BATCHES)]
+    batches = [_sampled(shard, batch) for _ in range(DISTINCT_BATCHES)]
     agent = pendulum_config(f"agent.batch_size={batch}").agent
     updaters: dict[str, Callable[[SampleBatch], object]] = {
         "plain": PlainDDPG(obs_dim, act_dim, agent.actor_hidden, agent.gamma, agent.tau).update,

@@ -57,10 +57,11 @@ def learner_updates(s: LearnerSizes, *overrides: str) -> dict[str, Any]:
     threads = cfg.learner.threads(0)  # no sim actors here
     torch.set_num_threads(threads)
     data = synthetic_batch(s.rows, *PENDULUM_DIMS)
-    specs = {TASK: PENDULUM_DIMS}
+    specs: dict[str, tuple[int, ...]] = {TASK: PENDULUM_DIMS}
     local = ReplayShard(specs, rc)
     local.insert(TASK, data)
-    remote = ray.remote(ReplayShard).options(num_cpus=0).remote(specs, rc)
+    # a Ray actor handle: Ray's stubs type its methods as plain callables (no .remote)
+    remote: Any = ray.remote(ReplayShard).options(num_cpus=0).remote(specs, rc)
     ray.get(remote.insert.remote(TASK, data))
     client = ReplayClient([remote], rc, cfg.run.call_timeout_s, prefetch=cfg.learner.prefetch_batches)
     client.refresh()

@@ -42,12 +42,13 @@ def _measure(shard: Any, call: Any, s: ReplaySizes) -> tuple[float, float]:
 
 def replay_throughput(s: ReplaySizes) -> dict[str, Any]:
     """Transitions/s inserted and sampled, through a Ray shard actor (pipelined) and in-process."""
-    specs = {TASK: MAV_DIMS}
+    specs: dict[str, tuple[int, ...]] = {TASK: MAV_DIMS}
     local = ReplayShard(specs, _config(s.capacity))
     local_insert, local_sample = _measure(
         local, lambda m, *a, calls: timed(lambda: getattr(local, m)(*a), calls), s
     )
-    remote = ray.remote(ReplayShard).options(num_cpus=0).remote(specs, _config(s.capacity))
+    # a Ray actor handle: Ray's stubs type its methods as plain callables (no .remote)
+    remote: Any = ray.remote(ReplayShard).options(num_cpus=0).remote(specs, _config(s.capacity))
     ray.get(remote.counts.remote())  # started
 
     def call_remote(m: str, *a: Any, calls: int) -> float:

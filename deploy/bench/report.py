@@ -59,7 +59,7 @@ def _learner_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
 
 
 def _acting_rows(r: dict[str, Any]) -> list[tuple[str, ...]]:
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for env_id, e in r.items():
         for k, key in ((1, "ray_1_actor_per_s"), (2, "ray_2_actors_per_s")):
             label = f"env steps/s {env_id} ({e['envs_per_actor']} envs/actor), {k} sim actor{'s' * (k > 1)}"

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import torch
@@ -25,6 +27,17 @@ from envs.factory import make_vector_env
 ENVS = {"tether/MAV-StringClimb-v0": 150, "tether/Ship-Docking-v0": 600, "Pendulum-v1": 200}  # episode steps
 
 
+def _timed(logger: RolloutLogger, spent_s: list[float]) -> Callable[..., None]:
+    """``logger``, adding the seconds spent inside it to ``spent_s[0]``."""
+
+    def timed(*step: Any) -> None:
+        t = time.perf_counter()
+        logger(*step)
+        spent_s[0] += time.perf_counter() - t
+
+    return timed
+
+
 def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None) -> tuple[float, float]:
     """Env steps per second of ``steps`` loop steps logging with ``cfg`` (``None``: no logger), and the
     share of the loop's time spent inside the logger (same run, so immune to machine load)."""
@@ -33,12 +46,6 @@ def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None)
     rng = np.random.default_rng(0)
     logger = None if cfg is None else RolloutLogger.for_env(cfg, "bench", env)
     in_logger = [0.0]
-
-    def timed(*args: object) -> None:
-        t = time.perf_counter()
-        logger(*args)
-        in_logger[0] += time.perf_counter() - t
-
     loop = ActingLoop(
         env,
         LocalPolicy(obs_dim, act_dim, (256, 256)),
@@ -47,7 +54,7 @@ def steps_per_s(env_id: str, num_envs: int, steps: int, cfg: RerunConfig | None)
                           actor_id="bench"),
         warmup_steps=0,
         rng=rng,
-        logger=None if logger is None else timed,
+        logger=None if logger is None else _timed(logger, in_logger),
     )  # fmt: skip
     loop.reset(seed=0)
     start = time.perf_counter()

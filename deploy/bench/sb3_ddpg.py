@@ -18,6 +18,7 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 from stable_baselines3 import DDPG
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import NormalActionNoise
 
@@ -31,7 +32,7 @@ RETURN_THRESHOLD = -200.0
 class _NormalisedPolicy:
     """SB3's deterministic policy with the ``act`` interface of :class:`LocalPolicy` (actions in [-1, 1])."""
 
-    def __init__(self, model: DDPG) -> None:
+    def __init__(self, model: BaseAlgorithm) -> None:
         self.model = model
 
     def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
@@ -83,13 +84,21 @@ def off_policy_kwargs(cfg: ExperimentConfig, act_dim: int) -> dict[str, Any]:
     }
 
 
+def box_act_dim(env: gym.Env) -> int:
+    """The action size of ``env``; ``TypeError`` unless its action space is a ``Box`` (as SB3's DDPG and
+    TD3 need)."""
+    if not isinstance(env.action_space, gym.spaces.Box):
+        raise TypeError(f"SB3's DDPG and TD3 need a Box action space, not {env.action_space}")
+    return env.action_space.shape[0]
+
+
 def make_model(cfg: ExperimentConfig) -> DDPG:
     """SB3 DDPG mirroring ``cfg``: same MLPs, learning rate, tau, gamma, batch, noise, replay and warm-up."""
     a = cfg.agent
     if a.actor_lr != a.critic_lr or a.critic_action_layer != 0 or a.algo != "ddpg":
         raise ValueError("SB3 DDPG has one learning rate and the action at the critic's input")
     env = gym.make(cfg.env.id, **cfg.env.kwargs)
-    act_dim = env.action_space.shape[0]
+    act_dim = box_act_dim(env)
     if cfg.actors.noise.kind != "gaussian":
         raise ValueError("the SB3 baseline mirrors gaussian exploration noise only")
     return DDPG(

@@ -10,10 +10,11 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 
-import gymnasium as gym
 import numpy as np
 
+from envs.factory import make_vector_env
 from envs.ship import DEFAULTS
 from envs.ship.container import step
 
@@ -21,7 +22,7 @@ X0 = np.array([7.0, 0, 0, 0, 0, 0, 0, 0, 0, 70.0])
 UI = np.array([0.1, 70.0])
 
 
-def _rate(work: int, run: callable, budget_s: float) -> float:
+def _rate(work: int, run: Callable[[], object], budget_s: float) -> float:
     """``work`` units per second of ``run()``, repeated until ``budget_s`` has passed."""
     run()  # warm-up
     done, t0 = 0, time.perf_counter()
@@ -50,7 +51,7 @@ def scalar_loop_substeps_per_s(ships: int, budget_s: float) -> float:
 
 def env_steps_per_s(env_id: str, n: int, budget_s: float) -> float:
     """Vector-env steps (ship x control period) per second, random actions."""
-    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+    venv = make_vector_env(env_id, n)
     venv.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-1, 1, (n, *venv.single_action_space.shape))
     return _rate(n, lambda: venv.step(actions), budget_s)
