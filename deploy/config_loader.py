@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -156,7 +157,7 @@ def read_config_tree(file: Path) -> dict[str, Any]:
     return tree
 
 
-def load_config(path: str | Path | None, overrides: list[str] = ()) -> ExperimentConfig:
+def load_config(path: str | Path | None, overrides: Sequence[str] = ()) -> ExperimentConfig:
     """Validated config from ``path`` (or the defaults) plus overrides; raises :class:`ConfigError`."""
     tree: dict[str, Any] = {}
     source = "defaults"

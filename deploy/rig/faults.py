@@ -253,11 +253,11 @@ def cable_cut(lib: Path, tmp: Path) -> Row:
     """The serial cable pulled for 0.6 s mid-episode, then plugged back; a second episode after it."""
     with _emulated(lib) as rig:
         assert rig.emulator is not None
-        arduino = rig.emulator.arduino
+        arduino, clock = rig.emulator.arduino, rig.emulator.clock
 
         def cut() -> None:
             arduino.cut.set()
-            threading.Timer(rig.emulator.clock.wall(0.6), arduino.cut.clear).start()
+            threading.Timer(clock.wall(0.6), arduino.cut.clear).start()
 
         reports = _fly(rig, tmp / "spool", episodes=2, hooks={6: cut})
         time.sleep(0.1)
@@ -409,7 +409,8 @@ class _Learner:
     both die (a weight call hangs, an insert fails) until :meth:`revive`."""
 
     def __init__(self, weights: PolicyWeights) -> None:
-        self.weights, self.stored = weights, {}
+        self.weights = weights
+        self.stored: dict[str, int] = {}  # idempotency key -> rows
         self.dead, self.back = threading.Event(), threading.Event()
 
     def get_if_newer(self, version: int) -> PolicyWeights | None:

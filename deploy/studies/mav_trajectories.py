@@ -16,7 +16,9 @@ from numpy.typing import NDArray
 from actors.policy import LocalPolicy
 from actors.rollout import Rollout, noise_free, space_box
 from distributed.checkpoints import load_policy
+from envs.batched import inner_task
 from envs.factory import make_vector_env
+from envs.mav.tasks import MavTask
 
 
 @dataclass(frozen=True)
@@ -34,7 +36,9 @@ def record(env_id: str, env_kwargs: dict, policy: LocalPolicy, *, episodes: int,
     """Run one noise-free episode per env and keep its observed (mocap) positions."""
     env = make_vector_env(env_id, episodes, **env_kwargs)
     try:
-        task = env.unwrapped.task
+        task = inner_task(env)
+        if not isinstance(task, MavTask):
+            raise TypeError(f"{env_id} is not a MAV task (its task is a {type(task).__name__})")
         rollout = Rollout(env, noise_free(policy), space_box(env))
         rollout.reset(seed=seed)
         running, rows = np.ones(episodes, bool), []
@@ -50,7 +54,7 @@ def record(env_id: str, env_kwargs: dict, policy: LocalPolicy, *, episodes: int,
     return Trajectories(
         np.array(rows),
         1.0 / task.cfg.control_hz,
-        tuple(task.cfg.room.anchor_m),
+        task.cfg.room.anchor_m,
         getattr(goal, "waypoint_m", None),
         getattr(goal, "hover_radius_m", None),
     )

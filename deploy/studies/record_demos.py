@@ -14,10 +14,12 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from actors.chunker import TransitionChunker
 from actors.loop import ActingLoop
 from actors.noise import ActionNoise, NoiseConfig
+from actors.rollout import Policy
 from deploy.config_loader import load_config
 from distributed.config import TaskConfig
 from envs.factory import make_vector_env
@@ -27,7 +29,7 @@ from hardware_actor.demo import DEMO
 from hardware_actor.spool import TransitionSpool
 
 # name -> controller for the task's MAV config and the PD's height reference (m)
-CONTROLLERS: dict[str, Callable[[MavConfig, float], object]] = {
+CONTROLLERS: dict[str, Callable[[MavConfig, float], Policy]] = {
     "attitude-pd": lambda cfg, z_ref: AttitudePD(z_ref, cfg),
     "throttle-1750": lambda cfg, _: ThrottleHold(1750.0, cfg),
 }
@@ -38,15 +40,15 @@ class _Scripted:
 
     version = 0
 
-    def __init__(self, controller: object) -> None:
+    def __init__(self, controller: Policy) -> None:
         self.controller = controller
 
-    def act(self, obs: np.ndarray) -> np.ndarray:
+    def act(self, obs: NDArray[np.floating]) -> NDArray[np.floating]:
         """The controller's action for each row of ``obs``."""
-        return self.controller.act(obs)  # type: ignore[attr-defined]
+        return self.controller.act(obs)
 
 
-def record(task: TaskConfig, controller: object, *, episodes: int, out: Path, seed: int = 0) -> int:
+def record(task: TaskConfig, controller: Policy, *, episodes: int, out: Path, seed: int = 0) -> int:
     """Run ``episodes`` episodes (one per parallel env, noise-free) and spool them; returns transitions."""
     env = make_vector_env(task.env.id, episodes, **task.env.kwargs)
     obs_dim, act_dim = env.single_observation_space.shape[0], env.single_action_space.shape[0]

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
@@ -25,6 +26,10 @@ from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
 from envs.ship.scenarios import load_scenarios, suite
 
+if TYPE_CHECKING:  # stable_baselines3 is imported only where a model is trained or loaded
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.base_class import BaseAlgorithm
+
 DEFAULT_CONFIG = "deploy/configs/ship_path_planning.yaml"
 RANDOM_SUITE = "envs/ship/suites/ship_random200.json"
 
@@ -32,7 +37,7 @@ RANDOM_SUITE = "envs/ship/suites/ship_random200.json"
 class SB3Policy:
     """``act(obs)`` over a batch, deterministic, as the scenario runner expects."""
 
-    def __init__(self, model: object) -> None:
+    def __init__(self, model: BaseAlgorithm) -> None:
         self.model = model
 
     def act(self, obs: NDArray[np.floating]) -> NDArray[np.float32]:
@@ -41,13 +46,13 @@ class SB3Policy:
         return np.asarray(action, np.float32)
 
 
-def train(config_path: str, steps: int, seed: int, out: Path, save_every: int) -> object:
+def train(config_path: str, steps: int, seed: int, out: Path, save_every: int) -> TD3:
     """Train TD3 for ``steps`` env steps, saving the model every ``save_every`` steps; returns it."""
     from stable_baselines3 import TD3
     from stable_baselines3.common.callbacks import CheckpointCallback
     from stable_baselines3.common.monitor import Monitor
 
-    from deploy.bench.sb3_ddpg import off_policy_kwargs
+    from deploy.bench.sb3_ddpg import box_act_dim, off_policy_kwargs
 
     cfg = load_config(config_path)
     agent, kwargs = cfg.agent, dict(cfg.env.kwargs)
@@ -55,7 +60,7 @@ def train(config_path: str, steps: int, seed: int, out: Path, save_every: int) -
     model = TD3(
         "MlpPolicy",
         env,
-        **off_policy_kwargs(cfg, env.action_space.shape[0]),
+        **off_policy_kwargs(cfg, box_act_dim(env)),
         policy_delay=agent.policy_delay,
         target_policy_noise=agent.target_noise,
         target_noise_clip=agent.target_noise_clip,
@@ -69,7 +74,7 @@ def train(config_path: str, steps: int, seed: int, out: Path, save_every: int) -
     return model
 
 
-def score(model: object, env_id: str, kwargs: dict) -> dict[str, float]:
+def score(model: BaseAlgorithm, env_id: str, kwargs: dict) -> dict[str, float]:
     """Success rates on ``ship-seed`` and on the shipped 200-target random suite."""
     policy = SB3Policy(model)
     out = {}

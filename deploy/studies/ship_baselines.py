@@ -20,12 +20,26 @@ from actors.policy import LocalPolicy
 from actors.scenario_eval import run_scenarios
 from deploy.config_loader import load_config
 from distributed.checkpoints import load_policy
+from envs.batched import inner_task
 from envs.factory import make_vector_env
+from envs.ship import ShipTask, ShipTaskConfig
 from envs.ship.baselines import HoldRudder, Policy, RudderThenPolicy, SteerToTarget
 from envs.ship.scenarios import Scenario, load_scenarios
 
 OPENING_RUDDERS = (-1.0, -0.5, 0.5, 1.0)
 OPENING_SECONDS = (30.0, 60.0, 120.0, 240.0, 600.0)
+
+
+def ship_config(env_id: str, env_kwargs: dict) -> ShipTaskConfig:
+    """The ship task config that ``env_id`` builds from ``env_kwargs`` (``TypeError`` for a non-ship env)."""
+    probe = make_vector_env(env_id, 1, **env_kwargs)
+    try:
+        task = inner_task(probe)
+    finally:
+        probe.close()
+    if not isinstance(task, ShipTask):
+        raise TypeError(f"{env_id} is not a ship task (its task is a {type(task).__name__})")
+    return task.config
 
 
 def passing_openings(
@@ -34,9 +48,7 @@ def passing_openings(
     """For each scenario ``policy`` fails: the (rudder, seconds) openings after which it passes."""
     results, _ = run_scenarios(env_id, env_kwargs, policy, suite)
     missed = [s for s, r in zip(suite, results, strict=True) if not r.success]
-    probe = make_vector_env(env_id, 1, **env_kwargs)
-    period = probe.task.config.ship.control_period_s
-    probe.close()
+    period = ship_config(env_id, env_kwargs).ship.control_period_s
     openings = [(r, t) for r in OPENING_RUDDERS for t in OPENING_SECONDS]
     tried = [(s, o) for s in missed for o in openings]
     if not tried:
@@ -45,7 +57,7 @@ def passing_openings(
     steps = np.array([round(o[1] / period) for _, o in tried])
     outcomes, _ = run_scenarios(
         env_id, env_kwargs, RudderThenPolicy(rudders, steps, policy), [s for s, _ in tried]
-    )  # type: ignore[arg-type]
+    )
     passing: dict[str, list[tuple[float, float]]] = {s.name: [] for s in missed}
     for (scenario, opening), outcome in zip(tried, outcomes, strict=True):
         if outcome.success:
@@ -57,10 +69,7 @@ def reference_policies(env_id: str, env_kwargs: dict) -> dict[str, Policy]:
     """The ship's reference policies for ``env_id``: straight, full rudder, and steering at the target
     where the task has one."""
     policies: dict[str, Policy] = {"straight": HoldRudder(0.0), "full_rudder": HoldRudder(1.0)}
-    probe = make_vector_env(env_id, 1, **env_kwargs)
-    has_goal = probe.task.config.goal is not None
-    probe.close()
-    if has_goal:
+    if ship_config(env_id, env_kwargs).goal is not None:
         policies["steer_to_target"] = SteerToTarget()
     return policies
 
@@ -71,7 +80,7 @@ def score(config: str, scenarios: str) -> dict[str, int]:
     suite = load_scenarios(scenarios)
     out = {}
     for name, policy in reference_policies(cfg.env.id, cfg.env.kwargs).items():
-        results, _ = run_scenarios(cfg.env.id, cfg.env.kwargs, policy, suite)  # type: ignore[arg-type]
+        results, _ = run_scenarios(cfg.env.id, cfg.env.kwargs, policy, suite)
         out[name] = sum(r.success for r in results)
     return {"scenarios": len(suite), **out}
 

@@ -40,7 +40,9 @@ def scenarios(row: Row, episodes: int) -> list[Scenario]:
     assert seed is not None
     if kind == "random":
         return random_scenarios(episodes, seed)
-    return layout_scenarios(episodes, seed, **({"layouts": ("piers",)} if kind == "piers" else {}))
+    if kind == "piers":
+        return layout_scenarios(episodes, seed, layouts=("piers",))
+    return layout_scenarios(episodes, seed)
 
 
 def figure(result: EvalResult, metric: str) -> float:
@@ -64,8 +66,8 @@ class Setting:
     def fly(self, policy: Policy, episodes: int) -> EvalResult:
         """``policy``'s outcomes on the row's test episodes or scenarios."""
         if self.row.test.suite is None:
-            return evaluate(self.env_id, policy, episodes=episodes, seed=self.seed, env_kwargs=self.kwargs)  # type: ignore[arg-type]
-        results, _ = run_scenarios(self.env_id, self.kwargs, policy, scenarios(self.row, episodes))  # type: ignore[arg-type]
+            return evaluate(self.env_id, policy, episodes=episodes, seed=self.seed, env_kwargs=self.kwargs)
+        results, _ = run_scenarios(self.env_id, self.kwargs, policy, scenarios(self.row, episodes))
         return as_eval_result(results)
 
 
@@ -79,13 +81,18 @@ def setting(row: Row) -> Setting:
         env_id=task.env.id,
         kwargs=merge_trees(task.env.kwargs, row.env_overrides),
         seed=row.test.seed if row.test.seed is not None else 0,
-        policies={folder: (policy, c.run.seed) for folder, (policy, c, _) in loaded.items()},  # type: ignore[misc]
+        policies={folder: (policy, c.run.seed) for folder, (policy, c, _) in loaded.items()},
     )
 
 
 def fly_policies(where: Setting, episodes: int) -> dict[str, EvalResult]:
     """Each shipped policy's outcomes on the row's test draw."""
     return {folder: where.fly(policy, episodes) for folder, (policy, _) in where.policies.items()}
+
+
+def _given(policy: Policy) -> Callable[[], Policy]:
+    """A maker of an already built ``policy``."""
+    return lambda: policy
 
 
 def fly_row(row: Row, *, episodes: int, throttles_us: list[float]) -> Flights:
@@ -98,7 +105,7 @@ def fly_row(row: Row, *, episodes: int, throttles_us: list[float]) -> Flights:
     probe.close()
     makers: dict[str, Callable[[], Policy]] = {"random": lambda: UniformRandom(where.seed, act_dim)}
     if ship:
-        makers |= {k: (lambda p=p: p) for k, p in reference_policies(where.env_id, where.kwargs).items()}
+        makers |= {k: _given(p) for k, p in reference_policies(where.env_id, where.kwargs).items()}
     if row.pd_height_m is not None:
         height, config = row.pd_height_m, MavConfig.model_validate(where.kwargs.get("config", {}))
         makers["attitude_pd"] = lambda: AttitudePD(height, config)

@@ -94,7 +94,7 @@ def render_row(row: Row, record: dict | None) -> str:
         return f"| {row.what} | {row.cast} | not flown yet | | {goal} | | {row.sb3} |"
     ours, seeds = _ours(row, record)
     judged = row_verdict(row, record)
-    if judged is not None:
+    if judged is not None and row.goal is not None:  # a verdict needs a goal; this narrows it for mypy
         word, bar = judged
         goal += f": **{word}** (bar {fmt(bar, row.metric)})" if row.goal.weights else f": **{word}**"
     cells = [row.what, row.cast, _draw(row, record), ours, seeds, goal, _baselines(row, record), row.sb3]
