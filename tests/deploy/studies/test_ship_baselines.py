@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from deploy.studies.ship_baselines import passing_openings, reference_policies
+from deploy.studies.ship_baselines import passing_openings, reference_policies, ship_config
 from envs.ship.baselines import HoldRudder
 from envs.ship.scenarios import Point, Scenario, Start
 
@@ -41,3 +41,10 @@ def test_reference_policies_steer_to_the_target_only_where_the_task_has_one():
         "full_rudder",
         "steer_to_target",
     }
+
+
+def test_ship_config_reads_the_kwargs_under_a_frame_stack_and_refuses_a_mav_env():
+    config = ship_config(OA, {**KWARGS, "frame_stack": 2})
+    assert config.ship.control_period_s == 5.0 and config.obstacles is not None and config.goal is None
+    with pytest.raises(TypeError, match="tether/MAV-StringClimb-v0 is not a ship task"):
+        ship_config("tether/MAV-StringClimb-v0", {})
