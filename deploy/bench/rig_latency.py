@@ -25,6 +25,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -38,6 +39,9 @@ from hardware_actor.ros_bridge.launch import free_port
 from hardware_actor.serial_link import SerialLink
 from hardware_actor.serial_protocol import TYPE_COMMAND, CommandFrame, FrameDecoder
 from hardware_actor.session import RigPorts, firmware_library, open_rig
+
+if TYPE_CHECKING:
+    from _typeshed import ReadableBuffer  # what pyserial's stubs say a port's write takes
 
 ENV_ID = "tether/MAV-StringClimb-v0"
 GOALS_MS = {"in -> out": 10.0, "jitter": 2.0, "estop -> idle out": 20.0, "estop -> episode end": 200.0}
@@ -70,10 +74,10 @@ class _Taps:
         mocap.latest, link.command = self.latest, self.command  # type: ignore[method-assign]
         link.port.write = self.write  # type: ignore[method-assign]
 
-    def write(self, data: bytes) -> int | None:
+    def write(self, data: ReadableBuffer) -> int | None:
         n = self._write(data)
         t = time.monotonic()
-        self.frames += [(t, f.ppm) for f in self._decoder.feed(data) if isinstance(f, CommandFrame)]
+        self.frames += [(t, f.ppm) for f in self._decoder.feed(bytes(data)) if isinstance(f, CommandFrame)]
         return n
 
     def latest(self) -> Received | None:
@@ -101,7 +105,8 @@ def _stop_once(
 
     timer = threading.Timer(rng.uniform(0.0, env.period), stop)
     timer.start()  # it fires inside the step that starts now
-    done, info = False, {}
+    done = False
+    info: dict[str, Any] = {}
     while not done:
         obs, _, terminated, truncated, info = env.step(policy.act(obs[None])[0])
         done = terminated or truncated
