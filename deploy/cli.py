@@ -164,6 +164,12 @@ def _bench(args: argparse.Namespace) -> int:
                 *(["--chaos-s", "90", "--resume-s", "45"] if args.quick else []),
             ]
         )
+    if args.what == "learning":
+        from deploy.bench.learning import race, race_lines
+
+        result = race(seeds=(0,) if args.quick else (0, 1, 2), cap_s=60.0 if args.quick else 240.0)
+        print(json.dumps(result) if args.json else "\n".join(race_lines(result)), flush=True)
+        return 0
     if args.what == "learner":
         from deploy.bench.learner_speed import run_learner_bench
 
@@ -238,9 +244,9 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks that print their figures")
     b.add_argument(
         "what",
-        choices=["core", "learner", "chaos"],
+        choices=["core", "learner", "learning", "chaos"],
         help="core: the core's figures; learner: updates/s vs a plain loop and the compute ceiling; "
-        "chaos: the fault soak",
+        "learning: wall-clock to solve Pendulum-v1 beside SB3, 3 seeds; chaos: the fault soak",
     )
     b.add_argument("--json", action="store_true")
     b.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")

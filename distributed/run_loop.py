@@ -130,7 +130,8 @@ class RunLoop(ABC):
         self._start()
         previous_sigterm = self._stop_on_sigterm()
         self.t0 = time.monotonic()
-        progress = Progress(self.run_dir, self.cfg.run.max_env_steps, self.cfg.run.progress_bar)
+        rc = self.cfg.run
+        progress = Progress(self.run_dir, rc.max_env_steps, rc.progress_bar, rc.max_seconds)
         self.status_clock = StatusClock(self.cfg.run.status_every_s, self.t0, self.updates)
         self.last_ckpt = self.last_refresh = self.t0
         snapshot: dict[str, Any] = {}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -124,18 +125,32 @@ def rig_part(rig: dict[str, Any]) -> str:
 
 
 class Progress:
-    """The progress bar (over env steps, or seconds without a step limit) and the JSONL metrics file."""
+    """The progress bar (over env steps, or over seconds when only ``max_seconds`` limits the run) and the
+    JSONL metrics file."""
 
-    def __init__(self, run_dir: Path, total_steps: int | None, enabled: bool) -> None:
+    def __init__(
+        self,
+        run_dir: Path,
+        total_steps: int | None,
+        enabled: bool,
+        total_seconds: float | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.metrics = open(Path(run_dir) / "metrics.jsonl", "a", buffering=1)
-        self.bar = tqdm(total=total_steps, unit="step", dynamic_ncols=True, disable=not enabled)
-        self.t0 = time.monotonic()
+        self.by_time = total_steps is None and total_seconds is not None
+        total = round(total_seconds) if self.by_time and total_seconds is not None else total_steps
+        unit = "s" if self.by_time else "step"
+        self.bar = tqdm(total=total, unit=unit, dynamic_ncols=True, disable=not enabled)
+        self.clock = clock
+        self.t0 = clock()
 
     def update(self, env_steps: int, snapshot: dict[str, Any]) -> None:
-        """Advance the bar to ``env_steps``, show the status line, append ``snapshot`` to the metrics."""
-        self.bar.n = env_steps
+        """Advance the bar (to ``env_steps``, or to the seconds run), show the status line, append
+        ``snapshot`` to the metrics."""
+        elapsed = self.clock() - self.t0
+        self.bar.n = min(round(elapsed), self.bar.total or 0) if self.by_time else env_steps
         self.bar.set_postfix_str(status_line(snapshot), refresh=True)
-        self.metrics.write(json.dumps({"t": time.monotonic() - self.t0, **snapshot}) + "\n")
+        self.metrics.write(json.dumps({"t": elapsed, **snapshot}) + "\n")
 
     def close(self) -> None:
         """Finish the bar and close the metrics file."""

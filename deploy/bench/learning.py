@@ -8,12 +8,14 @@ and warm-up included). The child is stopped once the threshold is reached or the
 from __future__ import annotations
 
 import json
+import math
 import signal
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -120,3 +122,94 @@ def time_to_return(cap_s: float) -> dict[str, Any]:
         "ratio_is_upper_bound": ratio is not None and not sb3["reached"],
         "goal_met": ratio is not None and ratio <= LEARNING_GOAL,
     }
+
+
+# --- the side-by-side race (tether bench learning) ---------------------------------------------------
+
+RACE_EVAL_EVERY_S = 5.0  # both sides evaluate this often (wall clock): the figures' resolution
+RACE_EVAL_EPISODES = 10
+
+
+def _race_once(side: str, seed: int, cap_s: float, tmp: Path) -> dict[str, Any]:
+    """One run of ``side`` (``tether`` or ``sb3_zoo``) with ``seed``, timed from its launch."""
+    sets = [
+        f"run.seed={seed}",
+        f"run.eval_episodes={RACE_EVAL_EPISODES}",
+        f"run.eval_every_s={RACE_EVAL_EVERY_S}",
+    ]
+    name = f"{side}-{seed}"
+    if side == "tether":
+        run_dir = tmp / name
+        cmd = [
+            *(sys.executable, "-m", "deploy.cli", "train", "--config", "pendulum", "--run-dir", str(run_dir)),
+            *("--max-seconds", str(cap_s), "--max-env-steps", "10000000", "--rerun", "off"),
+            *(a for s in [*sets, "run.progress_bar=false"] for a in ("--set", s)),
+        ]
+        task = pendulum_config().all_tasks()[0].task_name
+        return watch(cmd, run_dir / "metrics.jsonl", _eval_return_of(task), cap_s, tmp / f"{name}.log")
+    out = tmp / f"{name}.jsonl"
+    cmd = [sys.executable, "-m", "deploy.bench.sb3_ddpg", str(out), str(cap_s), "--zoo"]
+    cmd += [a for s in sets for a in ("--set", s)]
+    return watch(cmd, out, _sb3_return, cap_s, tmp / f"{name}.log")
+
+
+def race_verdict(runs: dict[str, list[dict[str, Any]]], cap_s: float) -> dict[str, Any]:
+    """Medians of each side's wall-clock to the threshold (``None`` where the median run never got there)
+    and their ratio: exact, an upper bound when only SB3's median missed (SB3 took more than ``cap_s``),
+    ``None`` when ours missed."""
+    medians = {
+        side: statistics.median([r["wall_s"] if r["reached"] else math.inf for r in rs])
+        for side, rs in runs.items()
+    }
+    ours, peer = medians["tether"], medians["sb3_zoo"]
+    ratio = None if math.isinf(ours) else ours / min(peer, cap_s)
+    return {
+        "medians_s": {side: None if math.isinf(m) else m for side, m in medians.items()},
+        "ratio": ratio,
+        "ratio_is_upper_bound": ratio is not None and math.isinf(peer),
+        "goal_met": ratio is not None and ratio <= LEARNING_GOAL,
+    }
+
+
+def race(seeds: Sequence[int], cap_s: float) -> dict[str, Any]:
+    """Tether and SB3 DDPG (RL-Zoo's hyperparameters) on Pendulum-v1, alternating run by run on this
+    machine, each capped at ``cap_s``; wall-clock from launch (start-up included) to the first
+    10-episode evaluation >= -200."""
+    runs: dict[str, list[dict[str, Any]]] = {"tether": [], "sb3_zoo": []}
+    with tempfile.TemporaryDirectory(prefix="tether-race-") as tmp:
+        for seed in seeds:
+            for side in runs:
+                runs[side].append({"seed": seed, **_race_once(side, seed, cap_s, Path(tmp))})
+    return {
+        "threshold": RETURN_THRESHOLD,
+        "cap_s": cap_s,
+        "eval_every_s": RACE_EVAL_EVERY_S,
+        "eval_episodes": RACE_EVAL_EPISODES,
+        "goal": LEARNING_GOAL,
+        "runs": runs,
+        **race_verdict(runs, cap_s),
+    }
+
+
+def race_lines(r: dict[str, Any]) -> list[str]:
+    """The race as a table, for a person."""
+
+    def cell(run: dict[str, Any]) -> str:
+        if run["reached"]:
+            return f"{run['wall_s']:.0f} s ({run['env_steps']:,} steps)"
+        best = run["best_eval_return"]
+        return f"> {r['cap_s']:.0f} s (best {'-' if best is None else f'{best:.0f}'})"
+
+    head = (
+        f"Pendulum-v1 to a {r['eval_episodes']}-episode eval >= {r['threshold']:.0f} "
+        f"(evaluated every {r['eval_every_s']:.0f} s), wall-clock from launch, alternating runs"
+    )
+    lines = [head, f"{'seed':<8}{'tether (pendulum.yaml)':<30}{'SB3 DDPG, RL-Zoo hyperparameters':<34}"]
+    for ours, peer in zip(r["runs"]["tether"], r["runs"]["sb3_zoo"], strict=True):
+        lines.append(f"{ours['seed']:<8}{cell(ours):<30}{cell(peer):<34}")
+    m = r["medians_s"]
+    med = [f"> {r['cap_s']:.0f} s" if m[s] is None else f"{m[s]:.0f} s" for s in ("tether", "sb3_zoo")]
+    lines.append(f"{'median':<8}{med[0]:<30}{med[1]:<34}")
+    ratio = "-" if r["ratio"] is None else f"{'<= ' if r['ratio_is_upper_bound'] else ''}{r['ratio']:.2f}x"
+    lines.append(f"ratio of medians: {ratio}; goal <= {r['goal']}x: {'yes' if r['goal_met'] else 'NO'}")
+    return lines

@@ -1,14 +1,16 @@
-"""Stable-Baselines3 DDPG with the Pendulum config's networks and hyperparameters (run as a script).
+"""Stable-Baselines3 DDPG on Pendulum-v1 (run as a script): with the Pendulum config's networks and
+hyperparameters (like for like), or with RL-Zoo's tuned ones (``--zoo``, the peer as people run it).
 
-``python -m deploy.bench.sb3_ddpg OUT.jsonl CAP_S`` trains until the deterministic evaluation (the same
-episodes, seed and interval as ``tether train``) reaches the threshold, or ``CAP_S`` seconds pass, and
-appends one JSON line per evaluation to ``OUT.jsonl``.
+``python -m deploy.bench.sb3_ddpg OUT.jsonl CAP_S [--zoo] [--set KEY=VALUE ...]`` trains until the
+deterministic evaluation (the same episodes, seed and interval as ``tether train`` with the same
+``--set``s) reaches the threshold, or ``CAP_S`` seconds pass, and appends one JSON line per evaluation to
+``OUT.jsonl``.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -110,14 +112,41 @@ def make_model(cfg: ExperimentConfig) -> DDPG:
     )
 
 
-def main(out: Path, cap_s: float) -> None:
-    """Train SB3 DDPG on the Pendulum config until the threshold or ``cap_s``."""
-    cfg = pendulum_config()
-    model = make_model(cfg)
-    with out.open("a") as f:
+def zoo_model(cfg: ExperimentConfig) -> DDPG:
+    """SB3 DDPG with RL-Zoo's tuned Pendulum hyperparameters (rl-baselines3-zoo ``hyperparams/ddpg.yml``:
+    400-300, lr 1e-3, gamma 0.98, 200 000 replay, 10 000 random steps first, N(0, 0.1) noise, one
+    episode per rollout then as many gradient steps as it had env steps); SB3's defaults otherwise."""
+    env = gym.make(cfg.env.id, **cfg.env.kwargs)
+    act_dim = box_act_dim(env)
+    return DDPG(
+        "MlpPolicy",
+        env,
+        learning_rate=1e-3,
+        buffer_size=200_000,
+        learning_starts=10_000,
+        gamma=0.98,
+        train_freq=(1, "episode"),
+        gradient_steps=-1,
+        action_noise=NormalActionNoise(np.zeros(act_dim), 0.1 * np.ones(act_dim)),
+        policy_kwargs={"net_arch": [400, 300]},
+        seed=cfg.run.seed,
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Train SB3 DDPG on the Pendulum config (with its ``--set``s) until the threshold or the cap."""
+    p = argparse.ArgumentParser(prog="python -m deploy.bench.sb3_ddpg")
+    p.add_argument("out", type=Path)
+    p.add_argument("cap_s", type=float)
+    p.add_argument("--zoo", action="store_true", help="RL-Zoo's tuned hyperparameters, not the config's")
+    p.add_argument("--set", action="append", default=[], dest="sets", metavar="KEY=VALUE")
+    args = p.parse_args(argv)
+    cfg = pendulum_config(*args.sets)
+    model = zoo_model(cfg) if args.zoo else make_model(cfg)
+    with args.out.open("a") as f:
         f.write(json.dumps({"t": 0.0, "torch_threads": torch.get_num_threads()}) + "\n")
-    model.learn(total_timesteps=10_000_000, callback=_EvalEvery(cfg, out, cap_s))
+    model.learn(total_timesteps=10_000_000, callback=_EvalEvery(cfg, args.out, args.cap_s))
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]), float(sys.argv[2]))
+    main()

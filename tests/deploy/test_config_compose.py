@@ -144,6 +144,7 @@ def test_every_base_is_extended_by_some_config():
                 "run.max_seconds": 900,
                 "run.max_env_steps": None,
                 "run.best_by": "success",
+                "rerun.mode": "save",
             },
         ),
         ("ship_docking_multiobjective", {"agent.multi_objective": True, "replay.capacity": 300_000}),

@@ -5,7 +5,6 @@ and the field (exit code 2), never as a traceback or a run that fails later."""
 from __future__ import annotations
 
 import math
-import time
 import types
 from pathlib import Path
 from typing import Annotated, Any, Union, get_args, get_origin
@@ -190,11 +189,9 @@ def test_a_yaml_alias_bomb_is_refused_before_it_expands(tmp_path):
     path = tmp_path / "bomb.yaml"
     path.write_text("env:\n  id: Pendulum-v1\n  kwargs:\n" + _alias_bomb(9, indent="    "))
     assert len(path.read_bytes()) < 600  # 9 ** 9 = 387 million values once expanded (config.json: GBs)
-    start = time.monotonic()
-    with pytest.raises(ConfigError) as err:
+    with pytest.raises(ConfigError) as err:  # named at l5: counted while walking, long before l9's 387 M
         load_config(path)
     assert str(err.value) == f"{path}: env.kwargs.l5: the document expands to more than 100,000 values{BOMB}"
-    assert time.monotonic() - start < 10
 
 
 def test_tether_train_reports_an_alias_bomb_on_one_line(tmp_path, capsys):

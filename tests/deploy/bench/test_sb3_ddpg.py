@@ -9,7 +9,7 @@ import pytest
 pytest.importorskip("stable_baselines3")  # the optional ``bench`` extra
 
 from deploy.bench.common import pendulum_config
-from deploy.bench.sb3_ddpg import _NormalisedPolicy, box_act_dim, make_model
+from deploy.bench.sb3_ddpg import _NormalisedPolicy, box_act_dim, make_model, zoo_model
 
 
 def test_box_act_dim_reads_a_box_and_refuses_a_discrete_action_space():
@@ -25,3 +25,21 @@ def test_the_normalised_policy_is_the_models_deterministic_action_rescaled_from_
     torque, _ = model.predict(obs, deterministic=True)  # in Pendulum's [-2, 2] N m
     assert actions.shape == (5, 1) and np.abs(torque).max() > 0
     assert np.allclose(actions, torque / 2.0, atol=1e-6)
+
+
+def test_the_zoo_recipe_is_rl_zoos_tuned_pendulum_ddpg_seeded_by_the_run():
+    model = zoo_model(pendulum_config("run.seed=3"))
+    assert (model.gamma, model.learning_rate, model.buffer_size, model.learning_starts) == (
+        0.98,
+        1e-3,
+        200_000,
+        10_000,
+    )
+    assert (model.train_freq.frequency, model.train_freq.unit.value, model.gradient_steps) == (
+        1,
+        "episode",
+        -1,
+    )
+    assert model.action_noise._sigma.tolist() == [0.1] and model.seed == 3
+    layers = [m.out_features for m in model.actor.mu if hasattr(m, "out_features")]
+    assert layers == [400, 300, 1]
