@@ -44,6 +44,7 @@ test-fast: lint
 bench: $(STAMP)
 	$(VENV)/bin/tether bench core
 	$(VENV)/bin/tether bench learner
+	$(VENV)/bin/tether bench learning
 	$(VENV)/bin/python -m deploy.bench.mav_env
 	$(VENV)/bin/python -m deploy.bench.ship_env
 
