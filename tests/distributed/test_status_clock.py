@@ -26,18 +26,21 @@ def test_the_limit_a_run_has_reached_is_named():
     assert RunConfig(max_env_steps=None).limit_reached(10**9, 10**9) is None
 
 
+SNAPSHOT = {"env_steps_per_s": 150.0, "updates_per_s": 140.0, "tasks": {}}
+
+
 def test_the_bar_runs_over_env_steps_or_over_seconds_when_only_time_limits_the_run(tmp_path):
     now = [100.0]
     by_steps = Progress(tmp_path, 5000, enabled=True, total_seconds=900.0, clock=lambda: now[0])  # steps win
-    by_steps.update(1234, {})
+    by_steps.update(1234, SNAPSHOT)
     assert (by_steps.bar.total, by_steps.bar.unit, by_steps.bar.n) == (5000, "step", 1234)
     by_steps.close()
     by_time = Progress(tmp_path, None, enabled=True, total_seconds=900.0, clock=lambda: now[0])
     now[0] += 61.4
-    by_time.update(1234, {})
+    by_time.update(1234, SNAPSHOT)
     assert (by_time.bar.total, by_time.bar.unit, by_time.bar.n) == (900, "s", 61)
     now[0] += 5000.0  # past the limit (the run's shutdown): the bar stays full, not over
-    by_time.update(99999, {})
+    by_time.update(99999, SNAPSHOT)
     assert by_time.bar.n == 900
     by_time.close()
     lines = [json.loads(x) for x in (tmp_path / "metrics.jsonl").read_text().splitlines()]
