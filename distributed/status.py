@@ -140,7 +140,11 @@ class Progress:
         self.by_time = total_steps is None and total_seconds is not None
         total = round(total_seconds) if self.by_time and total_seconds is not None else total_steps
         unit = "s" if self.by_time else "step"
-        self.bar = tqdm(total=total, unit=unit, dynamic_ncols=True, disable=not enabled)
+        # over seconds, tqdm's own rate would read "1.00s/s": the status line carries the rates
+        form = (
+            "{l_bar}{bar}| {n_fmt}/{total_fmt} s [{elapsed}<{remaining}{postfix}]" if self.by_time else None
+        )
+        self.bar = tqdm(total=total, unit=unit, dynamic_ncols=True, disable=not enabled, bar_format=form)
         self.clock = clock
         self.t0 = clock()
 
