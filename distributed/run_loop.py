@@ -29,7 +29,7 @@ from distributed.rerun_learner import LearnerLogger, run_blueprint
 from distributed.rig_actor import RigHandle
 from distributed.run_checkpoint import check_run_dir, restore_run, write_run_checkpoint
 from distributed.run_evaluation import fly_references, take_result
-from distributed.run_summary import RunEnd, RunSummary, summarize, write_summary
+from distributed.run_summary import ReferenceEval, RunEnd, RunSummary, summarize, write_summary
 from distributed.status import Progress, RunCounts, StatusClock, merge_replay_stats, run_snapshot
 from distributed.task_state import TaskState, build_tasks
 from learner.batch import PolicyWeights
@@ -347,9 +347,13 @@ class RunLoop(ABC):
     def _summary(self) -> RunSummary:
         """The run's summary; its ``compare_with`` references flown first (not after an error: the run's
         closing lines come first)."""
+        elapsed = self.elapsed_before + time.monotonic() - self.t0  # the run's time, not the flights'
         failed = self.stop_reason.startswith(("error", "learner diverged")) or self.gone
-        references = () if failed else fly_references(self.cfg.run, self.tasks)
-        elapsed = self.elapsed_before + time.monotonic() - self.t0
+        references: tuple[ReferenceEval, ...] = ()
+        try:
+            references = () if failed else fly_references(self.cfg.run, self.tasks)
+        except KeyboardInterrupt:  # a second Ctrl-C skips the flights, never the summary
+            log.warning("compare_with flights skipped (Ctrl-C)")
         inserted = {n: self.replay.inserted.get(n, 0) for n in self.tasks}
         ended = RunEnd(self.stop_reason, self.env_steps, self.updates, elapsed, inserted)
         return summarize(self.cfg, self.run_dir, self.tasks, ended, references)

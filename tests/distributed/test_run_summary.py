@@ -129,3 +129,20 @@ def test_a_reference_that_does_not_fit_the_task_is_refused_before_the_run_starts
     with pytest.raises(ValueError, match="compare_with: cannot load nowhere"):
         LocalTrainer(cfg.model_copy(update={"compare_with": "nowhere"}), tmp_path / "run")
     assert not (tmp_path / "run").exists()  # refused before the run folder was made
+
+
+@pytest.mark.timeout(120)
+def test_a_ctrl_c_during_the_reference_flight_skips_it_and_still_writes_the_summary(
+    tmp_path, monkeypatch
+) -> None:
+    import distributed.run_loop
+
+    def interrupted(*_args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(distributed.run_loop, "fly_references", interrupted)
+    first, second = tmp_path / "first", tmp_path / "second"
+    assert _train_local(first, "--max-env-steps", "400") == 0
+    assert _train_local(second, "--max-env-steps", "400", "--set", f"compare_with={first}/checkpoint") == 0
+    summary = json.loads((second / "summary.json").read_text())
+    assert summary["references"] == [] and summary["stop_reason"] == "reached max_env_steps=400"
