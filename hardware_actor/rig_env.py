@@ -107,6 +107,11 @@ class RigEnv(gym.Env):
             auto_reset,
             estop,
         )
+        if mocap.clock != clock:  # its arrival stamps are the mocap's age: on another clock a stale
+            raise ValueError(  # stream could read as fresh
+                f"the mocap source stamps arrivals on {mocap.clock!r}, the env runs on {clock!r}: give both "
+                "the same clock"
+            )
         limits = limits or SafetyLimits()
         if fences is None:
             fences = limits.fences or task_fences(self.cfg, self.goal)

@@ -146,3 +146,13 @@ def test_one_slow_window_at_the_start_does_not_stop_the_rig_but_a_lasting_mismat
     with pytest.raises(RigClockMismatch, match=r"0\.50 then 0\.50 s per second"):
         env.reset()
     assert not env.clock_checked and link.sent and {ppm for _, ppm in link.sent} == {IDLE}
+
+
+def test_an_env_refuses_a_mocap_source_on_another_clock_before_it_touches_the_link() -> None:
+    """The mocap's age is the env's clock less the source's arrival stamps: on a slower source clock a
+    stream that stopped would never read as stale."""
+    env_clock, source_clock = ManualClock(), ManualClock()
+    link = Link(env_clock)
+    with pytest.raises(ValueError, match=r"stamps arrivals on .* give both the same clock"):
+        RigEnv("tether/MAV-StringClimb-v0", link, Mocap(source_clock), confirm=lambda: True, clock=env_clock)
+    assert link.sent == []
