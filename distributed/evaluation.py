@@ -84,8 +84,9 @@ def load_reference(task: TaskConfig, spec: EnvSpec) -> LocalPolicy | None:
         return None
     try:
         policy, _, _ = load_policy(Path(task.compare_with))
-    except (OSError, CheckpointError) as e:
-        raise ValueError(f"compare_with: cannot load {task.compare_with}: {e}") from e
+    except (OSError, CheckpointError, KeyError, ValueError) as e:  # ValueError: its config, its layers
+        first = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise ValueError(f"compare_with: cannot load {task.compare_with}: {first}") from None
     if (policy.obs_dim, policy.act_dim) != (spec.obs_dim, spec.act_dim):
         raise ValueError(
             f"compare_with: {task.compare_with} maps {policy.obs_dim} observations to {policy.act_dim} "

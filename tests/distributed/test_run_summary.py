@@ -128,6 +128,11 @@ def test_a_reference_that_does_not_fit_the_task_is_refused_before_the_run_starts
         LocalTrainer(cfg, tmp_path / "run")
     with pytest.raises(ValueError, match="compare_with: cannot load nowhere"):
         LocalTrainer(cfg.model_copy(update={"compare_with": "nowhere"}), tmp_path / "run")
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "meta.json").write_text('{"config": {"agent": {"tau": "fast"}}, "tasks": {}}')
+    with pytest.raises(ValueError, match=f"^compare_with: cannot load {broken}: [^\n]+$"):
+        LocalTrainer(cfg.model_copy(update={"compare_with": str(broken)}), tmp_path / "run")
     assert not (tmp_path / "run").exists()  # refused before the run folder was made
 
 
