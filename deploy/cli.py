@@ -167,7 +167,8 @@ def _bench(args: argparse.Namespace) -> int:
     if args.what == "learning":
         from deploy.bench.learning import race, race_lines
 
-        result = race(seeds=(0,) if args.quick else (0, 1, 2), cap_s=60.0 if args.quick else 240.0)
+        seeds, cap_s = ((0,), 60.0) if args.quick else ((0, 1, 2), 240.0)
+        result = race(seeds, cap_s, split=args.split)
         print(json.dumps(result) if args.json else "\n".join(race_lines(result)), flush=True)
         return 0
     if args.what == "learner":
@@ -250,6 +251,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     b.add_argument("--json", action="store_true")
     b.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
+    b.add_argument("--split", action="store_true", help="learning: tether with learner.split as a third side")
     b.set_defaults(func=_bench)
     r = sub.add_parser("results", help="re-fly the shipped policies on the plan's test seeds")
     r.add_argument("--quick", action="store_true", help="a few episodes of a few rows (a smoke run)")

@@ -36,6 +36,8 @@ def unsupported(cfg: ExperimentConfig) -> list[str]:
     out = []
     if cfg.rig is not None:
         out.append("rig (the hardware actor needs Ray)")
+    if cfg.learner.split:
+        out.append("learner.split (the policy learner is a Ray actor)")
     if cfg.cluster.address is not None:
         out.append("cluster.address (one process joins no cluster)")
     for tc in cfg.all_tasks():

@@ -25,6 +25,7 @@ from distributed.rig_config import local_resources
 from distributed.run_loop import RunLoop
 from distributed.shard import ReplayShard
 from distributed.sim_actor import RemoteSimActor
+from distributed.split_learner import SplitPolicySteps
 from distributed.task_state import TaskState
 from distributed.weights import WeightStore, publish
 from learner.batch import PolicyWeights
@@ -69,6 +70,11 @@ class Trainer(RunLoop):
         ).remote()
         run, prefetch = self.cfg.run, self.cfg.learner.prefetch_batches
         self.replay = ReplayClient(self.shards, rc, run.call_timeout_s, seed=run.seed, prefetch=prefetch)
+        if self.cfg.learner.split:  # the actor steps in a process of their own, one per task
+            threads = self.cfg.learner.threads(self.cfg.sim_actor_count())
+            for task in self.tasks.values():
+                every = self.cfg.learner.exchange_every
+                task.policy_steps = SplitPolicySteps(task.learner, every, threads, run.call_timeout_s)
 
     def _launch_rig(self) -> RigHandle | None:
         return RigHandle.launch(self.cfg, self.shards[0], self.store, self.rerun_cfg)  # None: no rig

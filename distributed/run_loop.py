@@ -253,7 +253,9 @@ class RunLoop(ABC):
         self.health.ok("replay")
         if batch is None:
             return False
-        result = task.learner.update(batch)
+        steps = task.policy_steps
+        result = task.learner.update(batch, actor=steps is None)
+        actor_loss = steps.step(batch.obs) if steps is not None and result.actor_due else result.actor_loss
         if self.cfg.replay.prioritized:
             try:
                 self.replay.update_priorities(task.name, batch.keys, result.td_abs)
@@ -263,8 +265,8 @@ class RunLoop(ABC):
             self._publish(task)
         self.last_losses[task.name] = {"critic_loss": result.critic_loss, "mean_q": result.mean_q}
         self.last_losses[task.name]["td_error"] = float(result.td_abs.mean())
-        if result.actor_loss is not None:
-            self.last_losses[task.name]["actor_loss"] = result.actor_loss
+        if actor_loss is not None:
+            self.last_losses[task.name]["actor_loss"] = actor_loss
         return True
 
     def _publish(self, task: TaskState) -> None:
@@ -293,6 +295,9 @@ class RunLoop(ABC):
     # --- checkpoints and status ---------------------------------------------------------------------
 
     def _snapshot_learners(self, now: float) -> LearnerSnapshot:
+        for task in self.tasks.values():  # a split learner's actor and its optimiser come home first
+            if task.policy_steps is not None:
+                task.policy_steps.sync()
         learners = {n: t.learner for n, t in self.tasks.items()}
         return snapshot_learners(
             learners, self._env_steps(), self.updates, self.elapsed_before + now - self.t0
@@ -341,6 +346,9 @@ class RunLoop(ABC):
         if not self.diverged:
             self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
         self._sync_replay(wait=True)
+        for task in self.tasks.values():
+            if task.policy_steps is not None:
+                task.policy_steps.close()
         progress.close()
         self.rerun.close()
 

@@ -15,6 +15,7 @@ from distributed.evaluation import load_eval_scenarios, load_reference
 from envs.ship.scenarios import Scenario
 from learner.batch import TransitionBatch
 from learner.ddpg import DDPGLearner
+from learner.ports import PolicySteps
 
 
 @dataclass
@@ -41,6 +42,7 @@ class TaskState:
     scenarios: list[Scenario] | None = None  # what evaluation flies instead of seeded episodes
     reference: LocalPolicy | None = None  # cfg.compare_with's policy, flown when the run ends
     cap_base: tuple[int, int] = (0, 0)  # (updates, env steps) when this process started: the cap's origin
+    policy_steps: PolicySteps | None = None  # learner.split: where the actor's steps run
 
 
 def build_tasks(cfg: ExperimentConfig) -> dict[str, TaskState]:

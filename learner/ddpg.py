@@ -21,6 +21,8 @@ from learner.config import AgentConfig
 from learner.networks import PolicyNet, QNet
 from learner.staging import BatchTensors, StagingBuffer
 
+PARTS = ("actor", "critics", "actor_target", "critics_target", "actor_opt", "critic_opt")
+
 
 @dataclass(frozen=True)
 class UpdateResult:
@@ -30,6 +32,7 @@ class UpdateResult:
     actor_loss: float | None
     mean_q: float
     td_abs: NDArray[np.float32]
+    actor_due: bool = False  # on the actor's schedule, past the warm-up: the step a split learner owes
 
 
 def soft_update_(target: nn.Module, online: nn.Module, tau: float) -> None:
@@ -104,9 +107,11 @@ class DDPGLearner:
         self.updates = 0
         self.version = 0
 
-    def update(self, batch: SampleBatch) -> UpdateResult:
+    def update(self, batch: SampleBatch, *, actor: bool = True) -> UpdateResult:
         """One critic step on the TD target and (every ``policy_delay`` for TD3, after the first
         ``critic_warmup_updates``) one actor step; the targets follow on the actor's schedule.
+        ``actor=False`` leaves the actor's step to another learner (the PQL split): the result's
+        ``actor_due`` says when one is owed, and :meth:`actor_update` takes it there.
 
         With objective heads every quantity is per head ``(B, H)`` and ``w`` (``reward_weights``) combines
         them into the value the actor maximises; one head with ``w = [1]`` is plain DDPG/TD3.
@@ -120,14 +125,25 @@ class DDPGLearner:
 
         actor_loss = None
         self.updates += 1
-        if cfg.algo == "ddpg" or self.updates % cfg.policy_delay == 0:
-            if self.updates > cfg.critic_warmup_updates:
-                actor_loss_t = self._actor_loss_fn(t.obs)
-                self._step(self.actor_opt, actor_loss_t, self.actor, "actor")
-                actor_loss = actor_loss_t.item()
+        on_schedule = cfg.algo == "ddpg" or self.updates % cfg.policy_delay == 0
+        due = on_schedule and self.updates > cfg.critic_warmup_updates
+        if on_schedule:
+            if due and actor:
+                actor_loss = self._actor_step(t.obs)
             soft_update_(self.actor_target, self.actor, cfg.tau)
             soft_update_(self.critics_target, self.critics, cfg.tau)
-        return UpdateResult(critic_loss.item(), actor_loss, mean_q.item(), td_abs.numpy().astype(np.float32))
+        td = td_abs.numpy().astype(np.float32)
+        return UpdateResult(critic_loss.item(), actor_loss, mean_q.item(), td, due)
+
+    def actor_update(self, obs: NDArray[np.float32]) -> float:
+        """One actor step on ``obs`` against the critic this learner holds (the policy half of a split
+        learner); its loss. Raises ``FloatingPointError`` if the loss is NaN/Inf, before the step."""
+        return self._actor_step(torch.as_tensor(np.asarray(obs, np.float32), device=self.device))
+
+    def _actor_step(self, obs: torch.Tensor) -> float:
+        loss = self._actor_loss_fn(obs)
+        self._step(self.actor_opt, loss, self.actor, "actor")
+        return loss.item()
 
     def _critic_loss(
         self, t: BatchTensors, noise: torch.Tensor | None
@@ -195,31 +211,34 @@ class DDPGLearner:
 
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume: networks, targets, optimisers, counters (tensors and ints only)."""
-        return {
-            "actor": self.actor.state_dict(),
-            "critics": self.critics.state_dict(),
-            "actor_target": self.actor_target.state_dict(),
-            "critics_target": self.critics_target.state_dict(),
-            "actor_opt": self.actor_opt.state_dict(),
-            "critic_opt": self.critic_opt.state_dict(),
-            "updates": self.updates,
-            "version": self.version,
-        }
+        return {**self.parts_state(*PARTS), "updates": self.updates, "version": self.version}
 
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore what :meth:`state_dict` returned. The optimisers keep their moments but take this
-        learner's configured learning rates and weight decay (Adam's state would bring the saved ones:
-        ``--init-from`` with a new ``agent.actor_lr`` would silently train at the old rate)."""
-        self.actor.load_state_dict(state["actor"])
-        self.critics.load_state_dict(state["critics"])
-        self.actor_target.load_state_dict(state["actor_target"])
-        self.critics_target.load_state_dict(state["critics_target"])
-        self.actor_opt.load_state_dict(state["actor_opt"])
-        self.critic_opt.load_state_dict(state["critic_opt"])
+    def parts_state(self, *parts: str) -> dict[str, Any]:
+        """The state of the named :data:`PARTS` (what the halves of a split learner exchange)."""
+        unknown = set(parts) - set(PARTS)
+        if unknown:
+            raise KeyError(f"no learner part {sorted(unknown)}; the parts are {', '.join(PARTS)}")
+        return {part: getattr(self, part).state_dict() for part in parts}
+
+    def load_parts(self, state: dict[str, Any]) -> None:
+        """Load the :data:`PARTS` that ``state`` names (a :meth:`parts_state`). The optimisers keep their
+        moments but take this learner's configured learning rates and weight decay (Adam's state would
+        bring the saved ones: ``--init-from`` with a new ``agent.actor_lr`` would silently train at the
+        old rate)."""
+        for part in PARTS:
+            if part in state:
+                getattr(self, part).load_state_dict(state[part])
         for group in self.actor_opt.param_groups:
             group["lr"], group["fused"] = self.cfg.actor_lr, True
         for group in self.critic_opt.param_groups:
             group["lr"], group["weight_decay"] = self.cfg.critic_lr, self.cfg.critic_weight_decay
             group["fused"] = True  # a checkpoint from before the fused step would bring its own flag
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what :meth:`state_dict` returned (every part and the counters)."""
+        missing = [part for part in (*PARTS, "updates", "version") if part not in state]
+        if missing:
+            raise KeyError(f"learner state has no {', '.join(missing)}")
+        self.load_parts(state)
         self.updates = int(state["updates"])
         self.version = int(state["version"])

@@ -42,3 +42,27 @@ class SampleSource(Protocol):
 
     def stats(self) -> list[dict[str, Any]]:
         """Per-shard statistics: sizes, inserted and sampled counts, policy versions seen."""
+
+
+@runtime_checkable
+class PolicySteps(Protocol):
+    """Where a split learner's actor steps run (PQL): the learner loop takes each critic step itself and
+    hands the actor step it owes here, with that batch's observations.
+
+    Calling loop::
+
+        result = learner.update(batch, actor=False)
+        if result.actor_due:
+            actor_loss = steps.step(batch.obs)    # the loss of an earlier step, or None
+        steps.sync()                              # before a checkpoint: the learner gets the actor's state
+        steps.close()                             # at the end
+    """
+
+    def step(self, obs: NDArray[np.float32]) -> float | None:
+        """Send one actor step on ``obs``; the loss of the newest step that has finished, if any."""
+
+    def sync(self) -> None:
+        """Wait for the steps in flight and load the actor and its optimiser into the learner."""
+
+    def close(self) -> None:
+        """Stop the actor steps' process."""

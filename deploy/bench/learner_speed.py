@@ -1,5 +1,6 @@
 """``tether bench learner``: learner updates/s at batch 64-1024 against a plain eager loop and the
-compute ceiling, and (figure 2 of ``tether bench core``) with the replay remote vs in-process.
+compute ceiling, (figure 2 of ``tether bench core``) with the replay remote vs in-process, and one
+learner against the PQL split (``learner.split``).
 
 Every figure is the best of ``rounds`` interleaved timings; our learner runs the Pendulum config's agent
 (256-256, DDPG) at the config's ``learner.torch_threads``.
@@ -17,6 +18,7 @@ import torch
 
 from deploy.bench.common import TASK, local_ray, machine, pendulum_config, synthetic_batch
 from deploy.bench.compute_ceiling import compute_ceiling, ddpg_update_matmuls
+from deploy.bench.learner_split import SplitSizes, split_figures
 from deploy.bench.learner_updates import PENDULUM_DIMS, REPLAY_OVERRIDES, LearnerSizes, learner_updates
 from deploy.bench.plain_ddpg import PlainDDPG
 from deploy.bench.report import format_learner_table
@@ -39,12 +41,21 @@ class SpeedSizes:
     rounds: int
     matmul_reps: int
     remote: LearnerSizes
+    split: SplitSizes
     batches: tuple[int, ...] = BATCHES  # each compiles its own graphs (tens of seconds on a cold cache)
 
 
-FULL = SpeedSizes(200, warmup_updates=5, rounds=3, matmul_reps=50, remote=LearnerSizes(500, rounds=3))
+FULL = SpeedSizes(
+    200, 5, rounds=3, matmul_reps=50, remote=LearnerSizes(500, rounds=3), split=SplitSizes(500, rounds=3)
+)
 QUICK = SpeedSizes(
-    10, warmup_updates=1, rounds=1, matmul_reps=2, remote=LearnerSizes(10, 1, 1_000, 2), batches=(128,)
+    10,
+    warmup_updates=1,
+    rounds=1,
+    matmul_reps=2,
+    remote=LearnerSizes(10, 1, 1_000, 2),
+    split=SplitSizes(8, 1, 1_000, 2, cases=(("ddpg", 4),)),
+    batches=(128,),
 )
 
 
@@ -107,5 +118,6 @@ def run_learner_bench(*, as_json: bool = False, quick: bool = False) -> dict[str
     result["batches"] = [_batch_figures(b, s) for b in s.batches]
     with local_ray():
         result["remote"] = [learner_updates(s.remote, f"agent.compile={c}") for c in (False, True)]
+        result["split"] = split_figures(s.split)
     print(json.dumps(result) if as_json else format_learner_table(result), flush=True)
     return result

@@ -130,20 +130,30 @@ RACE_EVAL_EVERY_S = 5.0  # both sides evaluate this often (wall clock): the figu
 RACE_EVAL_EPISODES = 10
 
 
+# the sides of the race: tether's (with their --set overrides) and SB3's
+TETHER_SIDES: dict[str, tuple[str, ...]] = {"tether": (), "tether_split": ("learner.split=true",)}
+SIDE_NAMES = {
+    "tether": "tether (pendulum.yaml)",
+    "sb3_zoo": "SB3 DDPG, RL-Zoo hyperparameters",
+    "tether_split": "tether, learner.split",
+}
+
+
 def _race_once(side: str, seed: int, cap_s: float, tmp: Path) -> dict[str, Any]:
-    """One run of ``side`` (``tether`` or ``sb3_zoo``) with ``seed``, timed from its launch."""
+    """One run of ``side`` (one of :data:`TETHER_SIDES`, or ``sb3_zoo``) with ``seed``, timed from its
+    launch."""
     sets = [
         f"run.seed={seed}",
         f"run.eval_episodes={RACE_EVAL_EPISODES}",
         f"run.eval_every_s={RACE_EVAL_EVERY_S}",
     ]
     name = f"{side}-{seed}"
-    if side == "tether":
+    if side in TETHER_SIDES:
         run_dir = tmp / name
         cmd = [
             *(sys.executable, "-m", "deploy.cli", "train", "--config", "pendulum", "--run-dir", str(run_dir)),
             *("--max-seconds", str(cap_s), "--max-env-steps", "10000000", "--rerun", "off"),
-            *(a for s in [*sets, "run.progress_bar=false"] for a in ("--set", s)),
+            *(a for s in [*sets, "run.progress_bar=false", *TETHER_SIDES[side]] for a in ("--set", s)),
         ]
         task = pendulum_config().all_tasks()[0].task_name
         return watch(cmd, run_dir / "metrics.jsonl", _eval_return_of(task), cap_s, tmp / f"{name}.log")
@@ -163,19 +173,23 @@ def race_verdict(runs: dict[str, list[dict[str, Any]]], cap_s: float) -> dict[st
     }
     ours, peer = medians["tether"], medians["sb3_zoo"]
     ratio = None if math.isinf(ours) else ours / min(peer, cap_s)
+    split = medians.get("tether_split")
     return {
         "medians_s": {side: None if math.isinf(m) else m for side, m in medians.items()},
         "ratio": ratio,
         "ratio_is_upper_bound": ratio is not None and math.isinf(peer),
         "goal_met": ratio is not None and ratio <= LEARNING_GOAL,
+        # the split's median over one learner's (None: either missed, or no split side)
+        "split_ratio": None if split is None or math.isinf(split) or math.isinf(ours) else split / ours,
     }
 
 
-def race(seeds: Sequence[int], cap_s: float) -> dict[str, Any]:
-    """Tether and SB3 DDPG (RL-Zoo's hyperparameters) on Pendulum-v1, alternating run by run on this
-    machine, each capped at ``cap_s``; wall-clock from launch (start-up included) to the first
-    10-episode evaluation >= -200."""
-    runs: dict[str, list[dict[str, Any]]] = {"tether": [], "sb3_zoo": []}
+def race(seeds: Sequence[int], cap_s: float, split: bool = False) -> dict[str, Any]:
+    """Tether and SB3 DDPG (RL-Zoo's hyperparameters) on Pendulum-v1 (``split``: and tether with
+    ``learner.split``), alternating run by run on this machine, each capped at ``cap_s``; wall-clock from
+    launch (start-up included) to the first 10-episode evaluation >= -200."""
+    sides = ["tether", "sb3_zoo", *(["tether_split"] if split else [])]
+    runs: dict[str, list[dict[str, Any]]] = {side: [] for side in sides}
     with tempfile.TemporaryDirectory(prefix="tether-race-") as tmp:
         for seed in seeds:
             for side in runs:
@@ -204,12 +218,16 @@ def race_lines(r: dict[str, Any]) -> list[str]:
         f"Pendulum-v1 to a {r['eval_episodes']}-episode eval >= {r['threshold']:.0f} "
         f"(evaluated every {r['eval_every_s']:.0f} s), wall-clock from launch, alternating runs"
     )
-    lines = [head, f"{'seed':<8}{'tether (pendulum.yaml)':<30}{'SB3 DDPG, RL-Zoo hyperparameters':<34}"]
-    for ours, peer in zip(r["runs"]["tether"], r["runs"]["sb3_zoo"], strict=True):
-        lines.append(f"{ours['seed']:<8}{cell(ours):<30}{cell(peer):<34}")
+    sides = list(r["runs"])
+    lines = [head, f"{'seed':<8}" + "".join(f"{SIDE_NAMES[s]:<34}" for s in sides)]
+    for runs in zip(*r["runs"].values(), strict=True):
+        lines.append(f"{runs[0]['seed']:<8}" + "".join(f"{cell(run):<34}" for run in runs))
     m = r["medians_s"]
-    med = [f"> {r['cap_s']:.0f} s" if m[s] is None else f"{m[s]:.0f} s" for s in ("tether", "sb3_zoo")]
-    lines.append(f"{'median':<8}{med[0]:<30}{med[1]:<34}")
+    med = [f"> {r['cap_s']:.0f} s" if m[s] is None else f"{m[s]:.0f} s" for s in sides]
+    lines.append(f"{'median':<8}" + "".join(f"{x:<34}" for x in med))
     ratio = "-" if r["ratio"] is None else f"{'<= ' if r['ratio_is_upper_bound'] else ''}{r['ratio']:.2f}x"
     lines.append(f"ratio of medians: {ratio}; goal <= {r['goal']}x: {'yes' if r['goal_met'] else 'NO'}")
+    if "tether_split" in r["runs"]:
+        split = "-" if r["split_ratio"] is None else f"{r['split_ratio']:.2f}x"
+        lines.append(f"learner.split over one learner, ratio of medians: {split}")
     return lines

@@ -146,4 +146,15 @@ def format_learner_table(result: dict[str, Any]) -> str:
     speed = _aligned(header, LEARNER_COLUMNS, [_speed_row(r) for r in result["batches"]])
     remote_rows = [row for r in result["remote"] for row in _learner_rows(r)]
     never_waits = _aligned("the learner never waits:", REMOTE_COLUMNS, remote_rows)
-    return f"{speed}\n\n{never_waits}"
+    split_rows = [_split_row(r) for r in result["split"]]
+    split = _aligned("the PQL split (learner.split):", SPLIT_COLUMNS, split_rows)
+    return f"{speed}\n\n{never_waits}\n\n{split}"
+
+
+SPLIT_COLUMNS = ("updates/s, both sampling 1 Ray shard", "one learner", "split", "split/one")
+
+
+def _split_row(r: dict[str, Any]) -> tuple[str, ...]:
+    hidden = "-".join(map(str, r["hidden"]))
+    label = f"{r['algo'].upper()} {hidden}, batch {r['batch']}, exchange_every {r['exchange_every']}"
+    return (label, _n(r["single_per_s"]), _n(r["split_per_s"]), f"{r['ratio']:.2f}x")

@@ -60,9 +60,15 @@ def test_pendulum_learns_in_one_process_and_its_checkpoint_evaluates(tmp_path, c
 def test_a_local_run_names_what_it_does_not_support(tmp_path) -> None:
     cfg = load_config(
         "pendulum",
-        ["replay.samples_per_insert=null", "learner.updates_per_env_step=null", "eval_scenarios=x.yaml"],
+        [
+            "replay.samples_per_insert=null",
+            "learner.updates_per_env_step=null",
+            "eval_scenarios=x.yaml",
+            "learner.split=true",
+        ],
     )
-    with pytest.raises(ValueError, match=r"--local does not support: eval_scenarios.*; no rate limit"):
+    match = r"--local does not support: learner.split \(the policy learner is a Ray actor\); eval_.*; no rate"
+    with pytest.raises(ValueError, match=match):
         LocalTrainer(cfg, tmp_path)
     assert not any(tmp_path.iterdir())  # refused before anything was written
 

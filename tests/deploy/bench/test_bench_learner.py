@@ -48,3 +48,11 @@ def test_quick_learner_bench_prints_every_row(ray_local, capsys):
         (row,) = [line for line in lines if line.startswith(f"{batch} (")]
         assert len(row.split()) >= 15, row  # label, 4 rates, 2 ratios, goal and met: no empty cell
     assert sum("ReplayClient" in line for line in lines) == 2
+    (split,) = result["split"]  # --quick: the config's default case only
+    assert (split["algo"], split["exchange_every"]) == QUICK.split.cases[0]
+    assert split["single_per_s"] > 0 and split["split_per_s"] > 0 and split["restarts"] == 0
+    assert split["ratio"] == pytest.approx(split["split_per_s"] / split["single_per_s"])
+    # DDPG owes an actor step per update: the half took every one (warm-up and each round)
+    assert split["actor_steps_taken"] == QUICK.split.warmup_updates + QUICK.split.rounds * QUICK.split.updates
+    (row,) = [line for line in lines if line.startswith("DDPG 256-256, batch 128, exchange_every 4")]
+    assert row.split()[-1] == f"{split['ratio']:.2f}x"

@@ -43,3 +43,21 @@ def test_the_table_names_every_seed_the_medians_and_the_verdict():
     assert lines[3].split() == ["1", ">", "240", "s", "(best", "-480)", "58", "s", "(8,000", "steps)"]
     assert lines[4].split() == ["median", ">", "240", "s", "60", "s"]
     assert lines[5] == "ratio of medians: -; goal <= 0.5x: NO"
+
+
+def test_the_split_side_is_a_third_column_and_its_ratio_is_over_one_learner():
+    runs = {
+        "tether": [_run(0, 40.0), _run(1, 50.0), _run(2, 60.0)],
+        "sb3_zoo": [_run(0, 90.0), _run(1, 60.0), _run(2, 120.0)],
+        "tether_split": [_run(0, 30.0), _run(1, None), _run(2, 35.0)],  # median 35 (the miss sorts last)
+    }
+    v = race_verdict(runs, cap_s=240.0)
+    assert v["medians_s"]["tether_split"] == 35.0 and v["split_ratio"] == pytest.approx(35 / 50)
+    assert v["ratio"] == pytest.approx(50 / 90)  # the goal's ratio is one learner's, as before
+    r = {"threshold": -200.0, "cap_s": 240.0, "eval_every_s": 5.0, "eval_episodes": 10, "goal": 0.5}
+    lines = race_lines({**r, "runs": runs, **v})
+    assert "tether, learner.split" in lines[1]
+    assert lines[3].split() == "1 50 s (8,000 steps) 60 s (8,000 steps) > 240 s (best -480)".split()
+    assert lines[5].split() == ["median", "50", "s", "90", "s", "35", "s"]
+    assert lines[-1] == "learner.split over one learner, ratio of medians: 0.70x"
+    assert race_verdict({k: runs[k] for k in ("tether", "sb3_zoo")}, 240.0)["split_ratio"] is None
