@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class AgentConfig(BaseModel):
@@ -35,9 +35,27 @@ class AgentConfig(BaseModel):
     multi_objective: bool = Field(
         False, description="one critic head per objective of the env's info['reward_vector'] (ship docking)"
     )
+    critic_atoms: int | None = Field(
+        None,
+        ge=2,
+        description="a distributional critic (C51, Bellemare et al. 2017, as in FastTD3): this many atoms "
+        "on [v_min, v_max]; None: the critic regresses the mean",
+    )
+    v_min: float = Field(-100.0, description="critic_atoms: the lowest return the critic can represent")
+    v_max: float = Field(100.0, description="critic_atoms: the highest return the critic can represent")
     device: str = "cpu"
     compile: bool = Field(
         False,
         description="torch.compile the critic and actor losses with their backward passes (CPU: needs a "
         "C++ compiler; the first update of each batch size compiles for seconds)",
     )
+
+    @model_validator(mode="after")
+    def _distributional(self) -> AgentConfig:
+        if self.critic_atoms is not None and self.v_min >= self.v_max:
+            raise ValueError(f"critic_atoms: v_min ({self.v_min:g}) must be below v_max ({self.v_max:g})")
+        if self.critic_atoms is not None and self.multi_objective:
+            raise ValueError(
+                "critic_atoms: a distributional critic has one objective; set multi_objective=false"
+            )
+        return self

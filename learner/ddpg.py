@@ -1,5 +1,8 @@
 """DDPG (Lillicrap et al. 2016) and TD3 (Fujimoto et al. 2018): one ``update`` per sampled batch.
 
+Optionally with a distributional critic (C51, ``agent.critic_atoms``; with TD3's twin, the one whose
+next-state mean is lower gives the target distribution, as in FastTD3).
+
 Optionally with one critic head per reward objective (the ship thesis' multi-objective critic): the heads
 are combined by the objective weights into the synthetic value the actor maximises.
 """
@@ -18,6 +21,7 @@ from torch import nn
 
 from learner.batch import PolicyWeights, SampleBatch
 from learner.config import AgentConfig
+from learner.distributional import cross_entropy, project
 from learner.networks import PolicyNet, QNet
 from learner.staging import BatchTensors, StagingBuffer
 
@@ -85,9 +89,16 @@ class DDPGLearner:
         weights = [1.0] if reward_weights is None else list(reward_weights)
         self.reward_weights = torch.tensor(weights, dtype=torch.float32, device=self.device)
         n_critics = 2 if cfg.algo == "td3" else 1
+        # a distributional critic's outputs are its atoms' logits; a mean critic's, one value per objective
+        self.atoms = None
+        if cfg.critic_atoms is not None:
+            if len(weights) != 1:
+                raise ValueError(f"critic_atoms: a distributional critic has 1 objective, not {len(weights)}")
+            self.atoms = torch.linspace(cfg.v_min, cfg.v_max, cfg.critic_atoms, device=self.device)
+        heads = len(weights) if cfg.critic_atoms is None else cfg.critic_atoms
         self.actor = PolicyNet(obs_dim, act_dim, cfg.actor_hidden).to(self.device)
         self.critics = nn.ModuleList(
-            QNet(obs_dim, act_dim, cfg.critic_hidden, cfg.critic_action_layer, heads=len(weights))
+            QNet(obs_dim, act_dim, cfg.critic_hidden, cfg.critic_action_layer, heads=heads)
             for _ in range(n_critics)
         ).to(self.device)
         self.actor_target = copy.deepcopy(self.actor)  # hard copy at start
@@ -145,6 +156,10 @@ class DDPGLearner:
         self._step(self.actor_opt, loss, self.actor, "actor")
         return loss.item()
 
+    def _value(self, out: torch.Tensor) -> torch.Tensor:
+        """A critic's output as its value per objective ``(B, H)``: the mean of its atoms (C51), or itself."""
+        return out if self.atoms is None else (torch.softmax(out, -1) @ self.atoms)[:, None]
+
     def _critic_loss(
         self, t: BatchTensors, noise: torch.Tensor | None
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -155,14 +170,25 @@ class DDPGLearner:
             if noise is not None:  # TD3's target policy smoothing
                 smoothing = (noise * cfg.target_noise).clamp(-cfg.target_noise_clip, cfg.target_noise_clip)
                 next_act = (next_act + smoothing).clamp(-1, 1)
-            next_qs = torch.stack([c(t.next_obs, next_act) for c in self.critics_target])  # (C, B, H)
-            pick = (next_qs @ w_obj).argmin(0)  # the pessimistic twin (TD3); the only critic (DDPG)
-            next_q = next_qs.take_along_dim(pick[None, :, None], dim=0)[0]  # (B, H) of each row's pick
-            y = td_target(t.reward, t.discount[:, None], t.terminated[:, None], next_q)
-        qs = [c(t.obs, t.action) for c in self.critics]
-        critic_loss = sum((t.weights * ((q - y) ** 2).sum(-1)).mean() for q in qs)
-        td_abs = ((qs[0] - y) @ w_obj).abs().detach().cpu()
-        return critic_loss, td_abs, (qs[0] @ w_obj).mean().detach()
+            next_out = torch.stack([c(t.next_obs, next_act) for c in self.critics_target])  # (C, B, H)
+            next_qs = torch.stack([self._value(o) for o in next_out])  # (C, B, objectives)
+            pick = (next_qs @ w_obj).argmin(0)[None, :, None]  # the pessimistic twin (TD3); the only (DDPG)
+            dist = None
+            if self.atoms is None:
+                next_q = next_qs.take_along_dim(pick, 0)[0]  # (B, H) of each row's pick
+                y = td_target(t.reward, t.discount[:, None], t.terminated[:, None], next_q)
+            else:  # the picked twin's return distribution, bootstrapped and projected onto the atoms
+                probs = torch.softmax(next_out.take_along_dim(pick, 0)[0], -1)
+                dist = project(probs, t.reward[:, 0], t.discount * (1.0 - t.terminated), self.atoms)
+                y = (dist @ self.atoms)[:, None]
+        outs = [c(t.obs, t.action) for c in self.critics]
+        if dist is None:
+            critic_loss = sum((t.weights * ((q - y) ** 2).sum(-1)).mean() for q in outs)
+        else:
+            critic_loss = sum((t.weights * cross_entropy(dist, out)).mean() for out in outs)
+        q0 = self._value(outs[0])
+        td_abs = ((q0 - y) @ w_obj).abs().detach().cpu()
+        return critic_loss, td_abs, (q0 @ w_obj).mean().detach()
 
     def _actor_loss(self, obs: torch.Tensor) -> torch.Tensor:
         """The deterministic policy gradient's loss: minus the first critic's weighted value of ``mu(s)``.
@@ -172,8 +198,8 @@ class DDPGLearner:
         """
         critic = self.critics[0]
         frozen = {name: p.detach() for name, p in critic.named_parameters()}
-        q = torch.func.functional_call(critic, frozen, (obs, self.actor(obs)))
-        return -(q @ self.reward_weights).mean()
+        out = torch.func.functional_call(critic, frozen, (obs, self.actor(obs)))
+        return -(self._value(out) @ self.reward_weights).mean()
 
     def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         if not torch.isfinite(loss):

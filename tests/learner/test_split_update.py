@@ -113,3 +113,11 @@ def test_parts_are_exchanged_by_name_and_keep_the_receivers_rates() -> None:
     del state["critics_target"], state["version"]
     with pytest.raises(KeyError, match="learner state has no critics_target, version"):
         receiver.load_state_dict(state)
+
+
+def test_the_policy_half_takes_float64_observations_as_float32() -> None:
+    agent = AgentConfig(**SMALL)
+    as_32, as_64 = DDPGLearner(3, 2, agent, seed=5), DDPGLearner(3, 2, agent, seed=5)
+    obs = _batch(8, seed=3).obs
+    assert as_64.actor_update(obs.astype(np.float64)) == as_32.actor_update(obs)
+    assert _same(_params(as_64.actor), _params(as_32.actor))
