@@ -158,7 +158,7 @@ class DDPGLearner:
 
     def _value(self, out: torch.Tensor) -> torch.Tensor:
         """A critic's output as its value per objective ``(B, H)``: the mean of its atoms (C51), or itself."""
-        return out if self.atoms is None else (torch.softmax(out, -1) @ self.atoms)[:, None]
+        return out if self.atoms is None else (torch.softmax(out, 1) @ self.atoms)[:, None]
 
     def _critic_loss(
         self, t: BatchTensors, noise: torch.Tensor | None
@@ -178,12 +178,12 @@ class DDPGLearner:
                 next_q = next_qs.take_along_dim(pick, 0)[0]  # (B, H) of each row's pick
                 y = td_target(t.reward, t.discount[:, None], t.terminated[:, None], next_q)
             else:  # the picked twin's return distribution, bootstrapped and projected onto the atoms
-                probs = torch.softmax(next_out.take_along_dim(pick, 0)[0], -1)
+                probs = torch.softmax(next_out.take_along_dim(pick, 0)[0], 1)
                 dist = project(probs, t.reward[:, 0], t.discount * (1.0 - t.terminated), self.atoms)
                 y = (dist @ self.atoms)[:, None]
         outs = [c(t.obs, t.action) for c in self.critics]
         if dist is None:
-            critic_loss = sum((t.weights * ((q - y) ** 2).sum(-1)).mean() for q in outs)
+            critic_loss = sum((t.weights * ((q - y) ** 2).sum(1)).mean() for q in outs)  # (B, H)
         else:
             critic_loss = sum((t.weights * cross_entropy(dist, out)).mean() for out in outs)
         q0 = self._value(outs[0])

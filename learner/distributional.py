@@ -15,18 +15,18 @@ def project(
     ``(B,)``, ``atoms`` ``(N,)`` evenly spaced. Each shifted atom is clipped to the support and its mass
     split between its two neighbours by distance (all of it to one atom it lands on exactly).
     """
-    v_min, v_max = atoms[0], atoms[-1]
-    step = (v_max - v_min) / (atoms.numel() - 1)
-    shifted = (reward[:, None] + bootstrap[:, None] * atoms[None, :]).clamp(v_min, v_max)
-    position = (shifted - v_min) / step  # in [0, N-1]
-    below = position.floor().clamp(max=atoms.numel() - 1)
-    upper_share = position - below  # 0 where the atom lands exactly on one
+    n = atoms.numel()
+    step = (atoms[-1] - atoms[0]) / (n - 1)
+    shifted = reward[:, None] + bootstrap[:, None] * atoms[None, :]
+    position = ((shifted - atoms[0]) / step).clamp(0, n - 1)  # on the support, in atom steps
+    below, above = position.floor(), position.ceil()  # one atom where it lands exactly on one
+    above_share = position - below
     out = torch.zeros_like(probs)
-    out.scatter_add_(1, below.long(), probs * (1 - upper_share))
-    out.scatter_add_(1, (below + 1).clamp(max=atoms.numel() - 1).long(), probs * upper_share)
+    out.scatter_add_(1, below.long(), probs * (1 - above_share))
+    out.scatter_add_(1, above.long(), probs * above_share)
     return out
 
 
 def cross_entropy(target: torch.Tensor, logits: torch.Tensor) -> torch.Tensor:
-    """``-sum_i target_i log softmax(logits)_i`` per row: the C51 critic's loss."""
-    return -(target * torch.log_softmax(logits, dim=-1)).sum(-1)
+    """``-sum_i target_i log softmax(logits)_i`` per row of ``(B, N)``: the C51 critic's loss."""
+    return -(target * torch.log_softmax(logits, dim=1)).sum(1)

@@ -30,6 +30,9 @@ def test_a_shifted_atom_between_two_splits_its_mass_by_distance() -> None:
     # 0.25 + 0.5 * 4 = 2.25: three quarters to atom 2, a quarter to atom 3
     out = project(_one_hot(4), torch.tensor([0.25]), torch.tensor([0.5]), ATOMS)
     torch.testing.assert_close(out, torch.tensor([[0.0, 0.0, 0.75, 0.25, 0.0]]))
+    # between the last two atoms: 0.5 + 0.75 * 4 = 3.5
+    out = project(_one_hot(4), torch.tensor([0.5]), torch.tensor([0.75]), ATOMS)
+    torch.testing.assert_close(out, torch.tensor([[0.0, 0.0, 0.0, 0.5, 0.5]]))
 
 
 def test_a_terminated_row_is_its_reward_and_the_support_clips() -> None:
