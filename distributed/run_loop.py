@@ -145,9 +145,7 @@ class RunLoop(ABC):
             log.error("%s", e)
             self.gone = self.stop_reason = str(e)
         except FloatingPointError as e:  # a diverged learner: keep the last good checkpoint on disk
-            log.error("learner diverged (%s); %s keeps the last finite state", e, self.run_dir / "checkpoint")
-            self.diverged = True
-            self.stop_reason = f"learner diverged ({e}); the checkpoint holds the last finite state"
+            self._diverged(e)
             raise
         except Exception as e:
             self.stop_reason = f"error: {type(e).__name__}: {e}"
@@ -188,6 +186,11 @@ class RunLoop(ABC):
         if not learned:  # replay fills up or the update ratio holds us back
             self._idle()
         return snapshot
+
+    def _diverged(self, e: FloatingPointError) -> None:
+        log.error("learner diverged (%s); %s keeps the last finite state", e, self.run_dir / "checkpoint")
+        self.diverged = True
+        self.stop_reason = f"learner diverged ({e}); the checkpoint holds the last finite state"
 
     def stop(self, reason: str = "stop requested") -> None:
         """Ask :meth:`run` to finish (thread-safe); ``reason`` is what its summary says."""
@@ -344,7 +347,10 @@ class RunLoop(ABC):
         except REMOTE_ERRORS as e:  # the checkpoint counts the env steps it last saw
             log.warning("replay did not answer at shutdown (%s)", type(e).__name__)
         if not self.diverged:
-            self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
+            try:
+                self._checkpoint(self.run_dir / "checkpoint", self._snapshot_learners(now))
+            except FloatingPointError as e:  # a split learner's half had diverged since the last sync
+                self._diverged(e)
         self._sync_replay(wait=True)
         for task in self.tasks.values():
             if task.policy_steps is not None:

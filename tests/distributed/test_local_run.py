@@ -21,7 +21,7 @@ from distributed.replay_config import ReplayConfig
 from distributed.shard import ReplayShard
 from distributed.weights import WeightsOffer, WeightStore, publish_local
 from learner.batch import PolicyWeights
-from learner.ports import SampleSource
+from learner.ports import PolicySteps, SampleSource
 from tests.distributed.helpers import make_batch
 from tests.distributed.test_train_loop import UNLEARNED_RETURN
 
@@ -108,3 +108,40 @@ def test_the_weight_store_offers_a_frozen_dataclass_and_the_local_ports_move_dat
     assert client.inserted == {"mav": 10} and shard.duplicates == 1
     batch = client.next_batch("mav", 4)
     assert batch is not None and len(batch) == 4
+
+
+class _DivergingPolicySteps:
+    """A split learner's policy half (a :class:`PolicySteps`) whose actor turns NaN after the run's last
+    sync: the final checkpoint's sync is where the run learns of it."""
+
+    def __init__(self) -> None:
+        self.owed = 0
+        self.closed = False
+
+    def step(self, obs: np.ndarray) -> float | None:
+        self.owed += 1
+        return None
+
+    def sync(self) -> None:
+        if self.owed:  # the first sync comes before any step (the run's first evaluation)
+            raise FloatingPointError("policy half: actor loss is nan at update 7")
+
+    def close(self) -> None:
+        self.closed = True
+
+
+def test_a_policy_half_diverged_at_the_last_sync_keeps_the_last_checkpoint_and_says_so(tmp_path) -> None:
+    cfg = load_config("pendulum", [*SMALL, "run.max_env_steps=800", "run.checkpoint_every_s=1000"])
+    trainer = LocalTrainer(cfg, tmp_path)
+    steps = _DivergingPolicySteps()
+    assert isinstance(steps, PolicySteps)
+    (task,) = trainer.tasks.values()
+    task.policy_steps = steps
+    trainer.run()
+    assert steps.owed == task.learner.updates > 0 and steps.closed  # every owed step went to the half
+    assert not (tmp_path / "checkpoint").exists()  # no checkpoint of a diverged learner
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["stop_reason"] == (
+        "learner diverged (policy half: actor loss is nan at update 7); the checkpoint holds the last "
+        "finite state"
+    )
