@@ -166,7 +166,7 @@ def _fly(args: argparse.Namespace) -> int:
 def _faults(args: argparse.Namespace) -> int:
     import json
 
-    from deploy.rig.faults import ROWS, run_rows, table
+    from deploy.rig.faults.matrix import ROWS, run_rows, table
 
     unknown = sorted(set(args.rows or []) - set(ROWS))
     if unknown:

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from deploy.rig.faults import LAPTOP_FAULTS, ROWS, STEPS, Row, table
+from deploy.rig.faults.flight import LAPTOP_FAULTS, STEPS, Row
+from deploy.rig.faults.matrix import ROWS, table
 from envs.mav.envelope import ActionEnvelope
 from hardware_actor.emulator.arduino import PpmSample
 from hardware_actor.emulator.ppm_trace import envelope_violations
