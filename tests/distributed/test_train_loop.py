@@ -23,6 +23,10 @@ ENV = "tests.distributed.faulty_env:FaultyPendulum-v0"
 # of 30 untrained actors (torch seeds 0..29: -1196 at best, -1422 on average) or of any constant torque
 # (-1253 at best, zero torque): what a run that learned nothing could score on the same fixed evaluation.
 UNLEARNED_RETURN = -1195.5
+# For the tests that count env steps and updates, not learning: with the pendulum config's 256x256
+# networks those runs wait on the learner (one update per env step) or share the 2 cores with its updates;
+# the network size changes nothing they check
+SMALL_NETS = ["agent.actor_hidden=[32]", "agent.critic_hidden=[32, 32]"]
 
 
 def _await(predicate, timeout_s: float, what: str) -> None:
@@ -152,6 +156,7 @@ def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path
         "actors.num_actors=1",
         "replay.min_size=300",
         "replay.samples_per_insert=null",
+        *SMALL_NETS,
     ]
     first = Trainer(load_config("pendulum", [*base, "run.max_env_steps=2000"]), tmp_path).run()
     assert first["updates"] > 0.002 * 4000  # already above the cap that the resume sets
@@ -163,7 +168,8 @@ def test_update_cap_counts_from_the_resume_not_the_runs_past(ray_local, tmp_path
 
 def test_a_resumed_run_counts_the_env_steps_its_wrapped_replay_dropped(ray_local, tmp_path):
     small = ["run.progress_bar=false", "actors.num_actors=1", "replay.min_size=300", "run.eval_every_s=1000",
-             "run.status_every_s=0.2", "replay.capacity=600", "replay.segment_rows=100"]  # fmt: skip
+             "run.status_every_s=0.2", "replay.capacity=600", "replay.segment_rows=100",
+             *SMALL_NETS]  # fmt: skip
     first = Trainer(load_config("pendulum", [*small, "run.max_env_steps=1200"]), tmp_path / "run").run()
     assert first["env_steps"] >= 1200
     shutil.copytree(tmp_path / "run", tmp_path / "older")  # a log written before shards kept pruned.json:
