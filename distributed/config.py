@@ -118,7 +118,7 @@ class LearnerLoopConfig(_Strict):
         description="PQL (Li et al. 2023): the actor's steps run in a process of their own (a Ray actor) "
         "beside the critic's steps in this one; they exchange weights every exchange_every actor steps",
     )
-    exchange_every: int = Field(4, ge=1, description="learner.split: actor steps between weight exchanges")
+    exchange_every: int = Field(16, ge=1, description="learner.split: actor steps between weight exchanges")
 
     @field_validator("torch_threads", mode="before")
     @classmethod

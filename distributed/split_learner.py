@@ -1,15 +1,16 @@
 """The PQL split (Li et al., ICML 2023): a learner's actor steps run in a Ray actor of their own, beside
 the critic steps in the learner loop's process, so that the two run on two cores at once::
 
-    learner loop (critic half)                         PolicyHalf (a Ray actor)
-    update(batch, actor=False) -> actor due? ---obs--> actor step against its copy of the critics
-       every exchange_every steps: critics ---------->
-                                 <------------------ the actor (the target policy, what it publishes)
+    learner loop (critic half)                        PolicyHalf (a Ray actor)
+    update(batch, actor=False); an actor step due: keep its obs
+    every exchange_every of them: obs + critics -----> one actor step per obs batch
+    the loop's actor (target policy, published) <----- the actor's weights
 
-At most ``MAX_IN_FLIGHT`` steps are in flight: a slower actor half holds the critic half back rather
-than falling behind, so the split takes the same actor steps as one learner, on weights up to
-``exchange_every`` steps old. A process that dies is started again from the loop's learner (its actor
-as last exchanged, its optimiser as last synced): the steps in flight are lost, nothing is corrupted.
+Weights travel as one flat vector per network. At most ``MAX_IN_FLIGHT`` groups are in flight: a
+slower actor half holds the critic half back rather than falling behind, so the split takes the same
+actor steps as one learner, on weights up to a few groups old. A process that dies is started again
+from the loop's learner (its actor as last exchanged, its optimiser as last synced): the steps in
+flight are lost, nothing is corrupted.
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ class SplitPolicySteps:
     def _send(self) -> None:
         self.sent += len(self._queued)
         obs, self._queued = np.stack(self._queued), []
-        self._in_flight.append(self.half.take_steps.remote(obs, self.learner.parts_state("critics")))
+        self._in_flight.append(self.half.take_steps.remote(obs, self.learner.flat_weights("critics")))
 
     def _take(self, ref: Any) -> float | None:
         """A finished step's loss; its actor (if sent) goes into the learner. ``FloatingPointError`` if
@@ -85,7 +86,7 @@ class SplitPolicySteps:
         except LOST as e:
             self._relaunch(e)
             return None
-        self.learner.load_parts(actor)
+        self.learner.load_flat_weights("actor", actor)
         return float(loss)
 
     def sync(self) -> None:

@@ -149,7 +149,8 @@ class DDPGLearner:
     def actor_update(self, obs: NDArray[np.float32]) -> float:
         """One actor step on ``obs`` against the critic this learner holds (the policy half of a split
         learner); its loss. Raises ``FloatingPointError`` if the loss is NaN/Inf, before the step."""
-        return self._actor_step(torch.as_tensor(np.asarray(obs, np.float32), device=self.device))
+        obs_t = torch.as_tensor(np.array(obs, np.float32), device=self.device)  # a copy: Ray's are read-only
+        return self._actor_step(obs_t)
 
     def _actor_step(self, obs: torch.Tensor) -> float:
         loss = self._actor_loss_fn(obs)
@@ -238,6 +239,23 @@ class DDPGLearner:
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume: networks, targets, optimisers, counters (tensors and ints only)."""
         return {**self.parts_state(*PARTS), "updates": self.updates, "version": self.version}
+
+    def flat_weights(self, net: str) -> NDArray[np.float32]:
+        """The parameters of ``net`` (``actor`` or ``critics``) as one vector: what the halves of a split
+        learner send each other (one buffer is the cheapest thing to serialise)."""
+        module: nn.Module = getattr(self, net)
+        return nn.utils.parameters_to_vector(module.parameters()).detach().cpu().numpy()
+
+    def load_flat_weights(self, net: str, vector: NDArray[np.float32]) -> None:
+        """Copy a :meth:`flat_weights` vector into ``net``'s parameters; ``ValueError`` if it does not fit."""
+        params = list(getattr(self, net).parameters())
+        want = sum(p.numel() for p in params)
+        if vector.shape != (want,):
+            raise ValueError(f"{net} has {want} parameters; the vector has shape {vector.shape}")
+        flat = torch.as_tensor(np.array(vector, np.float32), device=self.device)  # a copy: Ray's is read-only
+        chunks = [c.view_as(p) for c, p in zip(flat.split([p.numel() for p in params]), params, strict=True)]
+        with torch.no_grad():
+            torch._foreach_copy_(params, chunks)
 
     def parts_state(self, *parts: str) -> dict[str, Any]:
         """The state of the named :data:`PARTS` (what the halves of a split learner exchange)."""

@@ -31,15 +31,17 @@ class PolicyHalf:
         self.learner.load_state_dict(state)
         self.taken = 0
 
-    def take_steps(self, obs: NDArray[np.float32], critics: dict[str, Any]) -> tuple[float, dict[str, Any]]:
-        """Take ``critics`` (a ``parts_state("critics")``), then one actor step per batch of ``obs``
-        ``(k, B, obs_dim)``; the last step's loss and the actor's ``parts_state``."""
-        self.learner.load_parts(critics)
+    def take_steps(
+        self, obs: NDArray[np.float32], critics: NDArray[np.float32]
+    ) -> tuple[float, NDArray[np.float32]]:
+        """Take ``critics`` (their ``flat_weights``), then one actor step per batch of ``obs``
+        ``(k, B, obs_dim)``; the last step's loss and the actor's ``flat_weights``."""
+        self.learner.load_flat_weights("critics", critics)
         loss = float("nan")
         for batch in obs:
             loss = self.learner.actor_update(batch)
             self.taken += 1
-        return loss, self.learner.parts_state("actor")
+        return loss, self.learner.flat_weights("actor")
 
     def state(self) -> tuple[int, dict[str, Any]]:
         """Steps taken, with the actor and its optimiser."""

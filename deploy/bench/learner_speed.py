@@ -54,7 +54,7 @@ QUICK = SpeedSizes(
     rounds=1,
     matmul_reps=2,
     remote=LearnerSizes(10, 1, 1_000, 2),
-    split=SplitSizes(8, 1, 1_000, 2, cases=(("ddpg", 4),)),
+    split=SplitSizes(16, 1, 1_000, 16, cases=(("ddpg", 16),)),
     batches=(128,),
 )
 

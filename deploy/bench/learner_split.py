@@ -19,7 +19,7 @@ from distributed.split_learner import SplitPolicySteps
 from learner.ddpg import DDPGLearner
 
 # (algorithm, learner.exchange_every): the config's default first
-SPLIT_CASES = (("ddpg", 4), ("ddpg", 1), ("ddpg", 16), ("td3", 4))
+SPLIT_CASES = (("ddpg", 16), ("ddpg", 4), ("ddpg", 64), ("td3", 16))
 
 
 @dataclass(frozen=True)

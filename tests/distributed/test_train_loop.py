@@ -203,20 +203,28 @@ def test_diverged_learner_stops_with_error_and_keeps_last_good_checkpoint(ray_lo
         except FloatingPointError as e:
             errors.append(e)
 
+    learner = next(iter(trainer.tasks.values())).learner
+    diverge, update = threading.Event(), learner.update
+
+    def diverging_update(batch, **kwargs):
+        if diverge.is_set():  # in the learner's own thread, between two updates (never mid-backward)
+            with torch.no_grad():
+                next(learner.critics.parameters()).fill_(float("nan"))  # the critic diverges
+        return update(batch, **kwargs)
+
+    learner.update = diverging_update
     thread = threading.Thread(target=run)
     thread.start()
-    learner = next(iter(trainer.tasks.values())).learner
     _await(
         lambda: learner.updates > 50 and (tmp_path / "checkpoint" / "meta.json").is_file(),
         120,
         "a checkpoint",
     )
-    with torch.no_grad():
-        next(learner.critics.parameters()).fill_(float("nan"))  # the critic diverges
+    diverge.set()
     thread.join(timeout=120)
     assert not thread.is_alive()
     assert len(errors) == 1
-    assert "not finite" in str(errors[0]) or "loss is nan" in str(errors[0])
+    assert "critic loss is nan" in str(errors[0])
     states, _ = load_run_checkpoint(tmp_path / "checkpoint")
     assert all(torch.isfinite(v).all() for v in states["Pendulum-v1"]["critics"].values())
     summary = json.loads((tmp_path / "summary.json").read_text())  # a run that raised still says how it ended

@@ -58,11 +58,11 @@ def test_the_two_halves_take_the_actor_step_one_update_takes() -> None:
     batch = _batch(8, seed=9)
     result = whole.update(batch)
     half = critic_half.update(batch, actor=False)
-    loss, actor = policy_half.take_steps(batch.obs[None], critic_half.parts_state("critics"))
+    loss, actor = policy_half.take_steps(batch.obs[None], critic_half.flat_weights("critics"))
     assert half.actor_due and policy_half.taken == 1
     assert _same(_params(critic_half.critics), _params(whole.critics))
     assert loss == pytest.approx(result.actor_loss, rel=1e-6)
-    critic_half.load_parts(actor)
+    critic_half.load_flat_weights("actor", actor)
     for mine, theirs in zip(_params(critic_half.actor), _params(whole.actor), strict=True):
         torch.testing.assert_close(mine, theirs)
     assert not _same(_params(critic_half.actor), _params(DDPGLearner(3, 2, agent, seed=4).actor))
@@ -76,7 +76,7 @@ def test_the_policy_half_steps_once_per_batch_against_the_critics_it_was_sent() 
     state = DDPGLearner(3, 2, agent, seed=2).state_dict()
     half = PolicyHalf(3, 2, agent, [1.0], state, threads=torch.get_num_threads())
     obs = np.stack([_batch(8, seed=10 + k).obs for k in range(3)])
-    loss, _ = half.take_steps(obs, reference.parts_state("critics"))
+    loss, _ = half.take_steps(obs, reference.flat_weights("critics"))
     losses = [reference.actor_update(o) for o in obs]
     assert half.taken == 3
     assert loss == pytest.approx(losses[-1], rel=1e-6)
@@ -121,3 +121,17 @@ def test_the_policy_half_takes_float64_observations_as_float32() -> None:
     obs = _batch(8, seed=3).obs
     assert as_64.actor_update(obs.astype(np.float64)) == as_32.actor_update(obs)
     assert _same(_params(as_64.actor), _params(as_32.actor))
+
+
+def test_flat_weights_carry_a_network_whole_and_a_misfit_is_refused() -> None:
+    agent = AgentConfig(**SMALL, algo="td3")
+    sender, receiver = DDPGLearner(3, 2, agent, seed=0), DDPGLearner(3, 2, agent, seed=1)
+    vector = sender.flat_weights("critics")
+    size = sum(p.numel() for p in sender.critics.parameters())
+    assert vector.dtype == np.float32 and vector.shape == (size,)
+    vector.setflags(write=False)  # as Ray hands it over
+    receiver.load_flat_weights("critics", vector)
+    assert _same(_params(receiver.critics), _params(sender.critics))
+    assert not _same(_params(receiver.actor), _params(sender.actor))  # only the network named
+    with pytest.raises(ValueError, match=r"actor has \d+ parameters; the vector has shape \(5,\)"):
+        receiver.load_flat_weights("actor", np.zeros(5, np.float32))

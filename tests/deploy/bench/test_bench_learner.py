@@ -54,5 +54,5 @@ def test_quick_learner_bench_prints_every_row(ray_local, capsys):
     assert split["ratio"] == pytest.approx(split["split_per_s"] / split["single_per_s"])
     # DDPG owes an actor step per update: the half took every one (warm-up and each round)
     assert split["actor_steps_taken"] == QUICK.split.warmup_updates + QUICK.split.rounds * QUICK.split.updates
-    (row,) = [line for line in lines if line.startswith("DDPG 256-256, batch 128, exchange_every 4")]
+    (row,) = [line for line in lines if line.startswith("DDPG 256-256, batch 128, exchange_every 16")]
     assert row.split()[-1] == f"{split['ratio']:.2f}x"
