@@ -252,7 +252,7 @@ class DDPGLearner:
         want = sum(p.numel() for p in params)
         if vector.shape != (want,):
             raise ValueError(f"{net} has {want} parameters; the vector has shape {vector.shape}")
-        flat = torch.as_tensor(np.array(vector, np.float32), device=self.device)  # a copy: Ray's is read-only
+        flat = torch.tensor(vector, device=self.device)  # a copy (Ray's is read-only); copy_ casts its dtype
         chunks = [c.view_as(p) for c, p in zip(flat.split([p.numel() for p in params]), params, strict=True)]
         with torch.no_grad():
             torch._foreach_copy_(params, chunks)
