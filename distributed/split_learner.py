@@ -28,7 +28,7 @@ from learner.ddpg import DDPGLearner
 from learner.policy_half import PolicyHalf
 
 log = logging.getLogger("distributed.run")
-MAX_IN_FLIGHT = 2  # one step running, one queued behind it
+MAX_IN_FLIGHT = 2  # calls (groups of exchange_every steps): one running, one queued behind it
 LOST = (ray.exceptions.RayActorError, ray.exceptions.GetTimeoutError)  # the process, not the step
 
 
@@ -75,8 +75,8 @@ class SplitPolicySteps:
         self._in_flight.append(self.half.take_steps.remote(obs, self.learner.flat_weights("critics")))
 
     def _take(self, ref: Any) -> float | None:
-        """A finished step's loss; its actor (if sent) goes into the learner. ``FloatingPointError`` if
-        the actor half's loss was not finite; a lost process is started again (``None``)."""
+        """A finished call's last loss; the actor it sent back goes into the learner. ``FloatingPointError``
+        if the actor half's loss was not finite; a lost process is started again (``None``)."""
         try:
             loss, actor = ray.get(ref, timeout=self.timeout_s)
         except ray.exceptions.RayTaskError as e:

@@ -59,10 +59,12 @@ class PolicySteps(Protocol):
     """
 
     def step(self, obs: NDArray[np.float32]) -> float | None:
-        """Send one actor step on ``obs``; the loss of the newest step that has finished, if any."""
+        """Hand over one actor step on ``obs`` (it may be sent later, with others); the loss of the newest
+        step that has finished, if any."""
 
     def sync(self) -> None:
-        """Wait for the steps in flight and load the actor and its optimiser into the learner."""
+        """Send the steps held back, wait for those in flight and load the actor and its optimiser into the
+        learner."""
 
     def close(self) -> None:
         """Stop the actor steps' process."""

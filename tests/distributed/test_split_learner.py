@@ -4,6 +4,9 @@ last exchange, and a training run with ``learner.split`` checkpoints every step 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import numpy as np
 import pytest
 import torch
@@ -24,6 +27,17 @@ def _params(module: torch.nn.Module) -> list[torch.Tensor]:
     return [p.detach().clone() for p in module.parameters()]
 
 
+@contextmanager
+def _split(exchange_every: int) -> Iterator[tuple[DDPGLearner, SplitPolicySteps]]:
+    """A critic half and its policy half in a Ray actor, closed afterwards."""
+    learner = DDPGLearner(3, 2, AGENT, seed=0)
+    steps = SplitPolicySteps(learner, exchange_every, threads=1, timeout_s=60)
+    try:
+        yield learner, steps
+    finally:
+        steps.close()
+
+
 def _drive(learner: DDPGLearner, steps: SplitPolicySteps, batches: range) -> int:
     """Critic updates on ``batches``, each due actor step sent to ``steps``; the steps owed."""
     owed = 0
@@ -37,10 +51,8 @@ def _drive(learner: DDPGLearner, steps: SplitPolicySteps, batches: range) -> int
 
 
 def test_the_policy_half_takes_every_owed_step_and_the_sync_brings_its_state_home(ray_local):
-    learner = DDPGLearner(3, 2, AGENT, seed=0)
-    start = _params(learner.actor)
-    steps = SplitPolicySteps(learner, exchange_every=4, threads=1, timeout_s=60)
-    try:
+    with _split(exchange_every=4) as (learner, steps):
+        start = _params(learner.actor)
         owed = _drive(learner, steps, range(10))
         steps.sync()  # the last 2 steps were still queued: the sync sends them
         taken, state = ray_local.get(steps.half.state.remote())
@@ -50,26 +62,18 @@ def test_the_policy_half_takes_every_owed_step_and_the_sync_brings_its_state_hom
         assert int(learner.actor_opt.state_dict()["state"][0]["step"]) == 10
         assert not all(torch.equal(a, b) for a, b in zip(_params(learner.actor), start, strict=True))
         learner.check_finite()
-    finally:
-        steps.close()
 
 
 def test_a_nan_in_the_policy_half_stops_the_loop_with_its_reason(ray_local):
-    learner = DDPGLearner(3, 2, AGENT, seed=0)
-    steps = SplitPolicySteps(learner, exchange_every=2, threads=1, timeout_s=60)
-    try:
+    with _split(exchange_every=2) as (_, steps):
         for _ in range(2):
             steps.step(np.full((8, 3), np.nan, np.float32))
         with pytest.raises(FloatingPointError, match="policy half: actor loss is nan"):
             steps.sync()
-    finally:
-        steps.close()
 
 
 def test_a_killed_policy_half_starts_again_from_the_last_exchange(ray_local):
-    learner = DDPGLearner(3, 2, AGENT, seed=0)
-    steps = SplitPolicySteps(learner, exchange_every=2, threads=1, timeout_s=60)
-    try:
+    with _split(exchange_every=2) as (learner, steps):
         _drive(learner, steps, range(4))
         steps.sync()
         exchanged = _params(learner.actor)
@@ -84,8 +88,6 @@ def test_a_killed_policy_half_starts_again_from_the_last_exchange(ray_local):
         steps.sync()
         assert steps.taken == owed == 4  # the new process took every step sent to it
         assert not all(torch.equal(a, b) for a, b in zip(_params(learner.actor), exchanged, strict=True))
-    finally:
-        steps.close()
 
 
 @pytest.mark.slow
