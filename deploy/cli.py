@@ -83,7 +83,17 @@ def _train(args: argparse.Namespace) -> int:
     return 1 if summary.get("gone") else 0
 
 
+def _one_torch_thread() -> None:
+    """Flying a policy is small-batch inference, as in every actor: one torch thread. A second one only
+    spins against the envs and other processes (200 ship scenarios: 15 s on one thread, 46 s on two, at
+    load 2 on the 2-core machine)."""
+    import torch
+
+    torch.set_num_threads(1)
+
+
 def _eval(args: argparse.Namespace) -> int:
+    _one_torch_thread()
     if args.suite or args.scenarios:
         return _eval_scenarios(args)
     import numpy as np
@@ -185,9 +195,10 @@ def _bench(args: argparse.Namespace) -> int:
 def _results(args: argparse.Namespace) -> int:
     from deploy.studies.results.run import OUT, QUICK_OUT, run_results, update_readme
 
+    _one_torch_thread()
     out = Path(args.out) if args.out else QUICK_OUT if args.quick else OUT
     start = time.monotonic()
-    run_results(quick=args.quick, out=out)
+    run_results(quick=args.quick, out=out, only=args.rows)
     if not args.quick and not args.out:
         update_readme((out / "results.md").read_text())
     print(f"results: {out / 'results.md'}, {out / 'results.json'} in {time.monotonic() - start:.0f} s")
@@ -255,6 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=_bench)
     r = sub.add_parser("results", help="re-fly the shipped policies on the plan's test seeds")
     r.add_argument("--quick", action="store_true", help="a few episodes of a few rows (a smoke run)")
+    r.add_argument(
+        "--rows", nargs="+", default=(), metavar="ROW", help="re-fly only these; keep the other rows"
+    )
     r.add_argument(
         "--out", help="results.md, .json go here (default deploy/studies/results/ and README; --quick: runs/)"
     )

@@ -1,10 +1,19 @@
-"""Shared fixtures: one real local Ray for the whole session (Ray's testing tips)."""
+"""Shared fixtures: one real local Ray for the whole session (Ray's testing tips), and one torch thread in
+the test process, as in every actor (a second thread only spins against the Ray workers on 2 cores)."""
 
 from __future__ import annotations
 
 import os
 
 import pytest
+
+
+@pytest.fixture(scope="session", autouse=True)
+def one_torch_thread() -> None:
+    """The test process's torch on one thread (tests that want more set it themselves)."""
+    import torch
+
+    torch.set_num_threads(1)
 
 
 @pytest.fixture(scope="session")

@@ -146,3 +146,20 @@ def test_sigterm_stops_a_run_cleanly_with_a_final_checkpoint(tmp_path):
 def _has_trained(metrics: Path) -> bool:
     lines = metrics.read_text().split("\n")[:-1] if metrics.is_file() else []  # the last may be partial
     return any(json.loads(x)["env_steps"] > 0 for x in lines)
+
+
+def test_eval_and_results_fly_on_one_torch_thread(monkeypatch, capsys):
+    """Small-batch inference, as in the actors: a second thread only spins on a loaded machine."""
+    import torch
+
+    from deploy.cli import main
+
+    calls: list[int] = []
+    monkeypatch.setattr(torch, "set_num_threads", calls.append)
+    policy = str(ROOT / "deploy" / "policies" / "MAV-Waypoint-v0")
+    assert main(["eval", "--checkpoint", policy, "--episodes", "1", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out.splitlines()[-1])["episodes"] == 1
+    assert calls == [1]
+    assert main(["results", "--rows", "no-such-row"]) == 2  # refused before anything flies
+    assert "--rows: no such rows ['no-such-row']" in capsys.readouterr().err
+    assert calls == [1, 1]

@@ -297,7 +297,7 @@ def test_an_unreadable_config_names_the_file(tmp_path):
 
 
 def test_every_shipped_config_fits_the_limits():
-    shipped = sorted(CONFIG_DIR.glob("*.yaml")) + sorted((ROOT / "deploy" / "policies").glob("*/config.yaml"))
+    shipped = sorted(CONFIG_DIR.glob("*.yaml")) + sorted((ROOT / "deploy" / "policies").rglob("config.yaml"))
     assert len(shipped) > 20
     for path in shipped:
         assert load_config(path).all_tasks(), path

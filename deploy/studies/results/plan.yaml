@@ -8,8 +8,8 @@
 # layout_scenarios); tests/deploy/studies/test_results.py checks they share nothing with the shipped ones.
 fixed_on: "2026-12-18"
 statement: >-
-  Test seeds fixed on 2026-12-18 before any flight; flown only for this table. Every shipped policy is one
-  training seed, so no row is a headline yet (a headline needs >= 3 training seeds: mean and range).
+  Test seeds fixed on 2026-12-18 before any flight; flown only for this table. A headline needs >= 3
+  training seeds (their mean and range, and each seed's interval); a row of one training seed is not one.
 bootstrap_seed: 0
 throttles_us: [1100, 1200, 1300, 1400, 1500, 1600, 1700, 1800, 1900]
 quick:
@@ -32,6 +32,37 @@ rows:
     goal: {text: ">= 95 %", at_least: 0.95}
     baselines: [random, straight, full_rudder, steer_to_target]
     sb3: "81 % of the shipped 200 (recorded, not re-flown: deploy/studies/RESULTS.md, SB3 peer)"
+  # Three training seeds of two recipes, 15 min of run time each, best/ picked on the validation suite
+  # (rules: deploy/studies/logs/rules_2026-12-18_path_planning_seeds.md, committed before any test flight).
+  # The same test draws as the shipped policy's rows above, so the rows are paired.
+  - name: ship-seed-fast
+    policies: [Ship-PathPlanning-v0-fast/seed0, Ship-PathPlanning-v0-fast/seed1, Ship-PathPlanning-v0-fast/seed2]
+    what: "Ship-PathPlanning-v0, fast recipe (TD3, C51 critic, 256 ships, batch 1024), 15 min: the thesis' 3 targets, within 100 m"
+    metric: success_rate
+    test: {suite: ship-seed}
+    goal: {text: "3/3 (thesis: 0/3)", at_least: 1.0}
+    baselines: [random, straight, full_rudder, steer_to_target]
+  - name: ship-path-planning-fast
+    policies: [Ship-PathPlanning-v0-fast/seed0, Ship-PathPlanning-v0-fast/seed1, Ship-PathPlanning-v0-fast/seed2]
+    what: "Ship-PathPlanning-v0, fast recipe (TD3, C51 critic, 256 ships, batch 1024), 15 min: 200 random targets 1-3 km, within 100 m"
+    metric: success_rate
+    test: {suite: random, episodes: 200, seed: 9000001}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder, steer_to_target]
+  - name: ship-seed-thesis-ddpg
+    policies: [Ship-PathPlanning-v0-thesis-ddpg/seed0, Ship-PathPlanning-v0-thesis-ddpg/seed1, Ship-PathPlanning-v0-thesis-ddpg/seed2]
+    what: "Ship-PathPlanning-v0, the ship thesis' DDPG (400-300, its lr, tau, batch 64 and reward), 15 min: the thesis' 3 targets, within 100 m"
+    metric: success_rate
+    test: {suite: ship-seed}
+    goal: {text: "3/3 (thesis: 0/3)", at_least: 1.0}
+    baselines: [random, straight, full_rudder, steer_to_target]
+  - name: ship-path-planning-thesis-ddpg
+    policies: [Ship-PathPlanning-v0-thesis-ddpg/seed0, Ship-PathPlanning-v0-thesis-ddpg/seed1, Ship-PathPlanning-v0-thesis-ddpg/seed2]
+    what: "Ship-PathPlanning-v0, the ship thesis' DDPG (400-300, its lr, tau, batch 64 and reward), 15 min: 200 random targets 1-3 km, within 100 m"
+    metric: success_rate
+    test: {suite: random, episodes: 200, seed: 9000001}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder, steer_to_target]
   - name: ship-obstacle-avoidance
     policies: [Ship-ObstacleAvoidance-v0]
     what: "Ship-ObstacleAvoidance-v0: 200 generated layouts, 600 s without contact"

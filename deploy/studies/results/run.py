@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 
@@ -48,17 +49,28 @@ def row_record(row: Row, plan: Plan, episodes: int) -> dict:
     }
 
 
-def run_results(*, quick: bool, out: Path) -> None:
-    """Fly every planned row (``quick``: the quick subset, a few episodes each), writing ``results.json``
-    and ``results.md`` into ``out`` after each row (a cut-short run keeps the rows it flew)."""
+def run_results(*, quick: bool, out: Path, only: Sequence[str] = ()) -> None:
+    """Fly every planned row (``quick``: the quick subset, a few episodes each; ``only``: just these rows,
+    keeping every other row as ``out/results.json`` has it), writing ``results.json`` and ``results.md``
+    into ``out`` after each row (a cut-short run keeps the rows it flew)."""
     plan = load_plan()
-    rows = [r for r in plan.rows if r.name in plan.quick.rows] if quick else plan.rows
+    names = {r.name for r in plan.rows}
+    if unknown := set(only) - names:
+        raise ValueError(f"--rows: no such rows {sorted(unknown)}; the plan has {sorted(names)}")
+    rows = [r for r in plan.rows if r.name in (only or (plan.quick.rows if quick else names))]
     out.mkdir(parents=True, exist_ok=True)
     results: dict = {"fixed_on": plan.fixed_on, "quick": quick, "rows": {}}
+    if only and (out / "results.json").exists():
+        kept = json.loads((out / "results.json").read_text())
+        if kept["quick"] != quick:
+            kind = "not a quick run" if quick else "a quick run"
+            raise ValueError(f"--rows: {out / 'results.json'} is {kind}; use another --out")
+        results["rows"] = {k: v for k, v in kept["rows"].items() if k in names}
     for row in rows:
         episodes = plan.quick.episodes if quick and row.test.episodes else row.test.episodes or 0
         record = row_record(row, plan, episodes)
         results["rows"][row.name] = record
+        results["rows"] = {r.name: results["rows"][r.name] for r in plan.rows if r.name in results["rows"]}
         (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
         (out / "results.md").write_text(render(plan, results))
         print(f"{row.name}: {record['seconds']} s", flush=True)

@@ -68,7 +68,8 @@ def _ours(row: Row, record: dict) -> tuple[str, str]:
         return f"**{figures}**", f"{len(policies)} (seed {seeds}): not a headline"
     s = across_seeds([p["value"] for p in policies.values()])
     spread = fmt(Estimate(s.mean, s.low, s.high), row.metric).replace("(", "(range ")
-    return f"**{spread}**", f"{s.seeds}: mean and range"
+    each = ", ".join(f"seed {p['training_seed']} {fmt(_est(p), row.metric)}" for p in policies.values())
+    return f"**{spread}**: {each}", f"{s.seeds}: mean and range"
 
 
 def _baselines(row: Row, record: dict) -> str:

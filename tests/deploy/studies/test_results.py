@@ -13,7 +13,7 @@ from pydantic import ValidationError
 from deploy.cli import main
 from deploy.studies.results.fly import POLICIES, scenarios
 from deploy.studies.results.plan import Goal, Plan, load_plan
-from deploy.studies.results.run import OUT, README
+from deploy.studies.results.run import OUT, README, run_results
 from deploy.studies.results.stats import Estimate
 from deploy.studies.results.table import readme_block, render, replace_block, threshold, verdict
 from envs.ship.scenarios import load_scenarios
@@ -26,7 +26,7 @@ PLAN = load_plan()
 
 
 def test_every_shipped_policy_has_a_row_and_every_row_a_shipped_policy() -> None:
-    shipped = {p.name for p in POLICIES.iterdir() if p.is_dir()}
+    shipped = {str(p.parent.relative_to(POLICIES)) for p in POLICIES.rglob("meta.json")}
     planned = {folder for row in PLAN.rows for folder in row.policies}
     assert planned == shipped
 
@@ -106,6 +106,7 @@ def test_three_training_seeds_give_mean_and_range() -> None:
     md = render(PLAN, {"quick": False, "rows": {row.name: _record([0.96, 0.9, 0.87])}})
     line = next(line for line in md.splitlines() if line.startswith(f"| {row.what}"))
     assert "91.0 % (range 87.0-96.0)" in line and "3: mean and range" in line and "**met**" in line
+    assert "seed 0 96.0 % (91.0-99.0), seed 1 90.0 % (85.0-93.0), seed 2 87.0 % (82.0-90.0)" in line
 
 
 def test_replace_block_keeps_everything_outside_the_markers() -> None:
@@ -119,6 +120,31 @@ def test_the_readme_block_is_the_table_of_the_committed_results() -> None:
     results = json.loads((OUT / "results.json").read_text())
     assert not results["quick"]
     assert readme_block(README.read_text()) == render(PLAN, results) == (OUT / "results.md").read_text()
+
+
+def test_rows_refuses_a_row_the_plan_has_not_and_a_kept_table_of_the_other_kind(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"--rows: no such rows \['nope'\]; the plan has \["):
+        run_results(quick=False, out=tmp_path, only=["ship-seed", "nope"])
+    (tmp_path / "results.json").write_text(json.dumps({"quick": True, "rows": {}}))
+    with pytest.raises(ValueError, match=r"results\.json is a quick run; use another --out"):
+        run_results(quick=False, out=tmp_path, only=["ship-seed"])
+    assert json.loads((tmp_path / "results.json").read_text()) == {"quick": True, "rows": {}}  # untouched
+
+
+@pytest.mark.slow  # flies the thesis' three targets
+def test_rows_reflies_only_the_named_rows_and_keeps_the_others(tmp_path: Path) -> None:
+    committed = json.loads((OUT / "results.json").read_text())
+    marked = {name: {**record, "seconds": -1.0} for name, record in committed["rows"].items()}
+    (tmp_path / "results.json").write_text(json.dumps({**committed, "rows": marked}))
+    run_results(quick=False, out=tmp_path, only=["ship-seed"])
+    after = json.loads((tmp_path / "results.json").read_text())["rows"]
+    assert list(after) == [r.name for r in PLAN.rows if r.name in committed["rows"]]  # plan order
+    assert {k: v for k, v in after.items() if k != "ship-seed"} == {
+        k: v for k, v in marked.items() if k != "ship-seed"
+    }
+    assert after["ship-seed"]["seconds"] >= 0  # re-flown, and flying is deterministic
+    assert after["ship-seed"]["policies"] == committed["rows"]["ship-seed"]["policies"]
+    assert (tmp_path / "results.md").read_text() == render(PLAN, {"quick": False, "rows": after})
 
 
 @pytest.mark.slow  # flies a few episodes of a few rows
