@@ -175,3 +175,16 @@ rows:
     goal: {text: ">= 80 %", at_least: 0.80}
     baselines: [random, best_fixed_throttle]
     env_overrides: {config: {action: {envelope: rig}}}
+  # Retrained inside the rig's envelope, with the PPM-frame wait (one training seed; rules, with this row
+  # stated before any flight: deploy/studies/logs/rules_2026-12-18_climb5_envelope.md). The tilt80 rows'
+  # test episodes; the cast is pinned here rather than left to the env's defaults.
+  - name: envelope-string-climb-5hz-retrained
+    cast: rig envelope
+    policies: [MAV-StringClimb-v0-5hz-envelope]
+    what: "MAV-StringClimb-v0, 5 Hz, 80 deg tilt, retrained inside the rig envelope (with the PPM-frame wait): mean return of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000013}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+    env_overrides: {config: {action: {envelope: rig, ppm_frame_s: 0.0225}}}
