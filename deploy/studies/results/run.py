@@ -59,21 +59,32 @@ def run_results(*, quick: bool, out: Path, only: Sequence[str] = ()) -> None:
         raise ValueError(f"--rows: no such rows {sorted(unknown)}; the plan has {sorted(names)}")
     rows = [r for r in plan.rows if r.name in (only or (plan.quick.rows if quick else names))]
     out.mkdir(parents=True, exist_ok=True)
+    records = _kept_rows(out / "results.json", quick) if only else {}
     results: dict = {"fixed_on": plan.fixed_on, "quick": quick, "rows": {}}
-    if only and (out / "results.json").exists():
-        kept = json.loads((out / "results.json").read_text())
-        if kept["quick"] != quick:
-            kind = "not a quick run" if quick else "a quick run"
-            raise ValueError(f"--rows: {out / 'results.json'} is {kind}; use another --out")
-        results["rows"] = {k: v for k, v in kept["rows"].items() if k in names}
     for row in rows:
         episodes = plan.quick.episodes if quick and row.test.episodes else row.test.episodes or 0
         record = row_record(row, plan, episodes)
-        results["rows"][row.name] = record
-        results["rows"] = {r.name: results["rows"][r.name] for r in plan.rows if r.name in results["rows"]}
+        records[row.name] = record
+        results["rows"] = {r.name: records[r.name] for r in plan.rows if r.name in records}  # plan order
         (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
         (out / "results.md").write_text(render(plan, results))
         print(f"{row.name}: {record['seconds']} s", flush=True)
+
+
+def _kept_rows(path: Path, quick: bool) -> dict[str, dict]:
+    """The rows of the table in ``path`` that ``--rows`` keeps (none if there is no table yet);
+    ``ValueError`` naming the file if it is unreadable or of the other kind (quick / full)."""
+    if not path.exists():
+        return {}
+    try:
+        kept = json.loads(path.read_text())
+        kept_quick, rows = kept["quick"], dict(kept["rows"])
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"--rows: {path} is not a results table ({type(e).__name__}: {e})") from None
+    if kept_quick != quick:
+        kind = "not a quick run" if quick else "a quick run"
+        raise ValueError(f"--rows: {path} is {kind}; use another --out")
+    return rows
 
 
 def update_readme(markdown: str, readme: Path = README) -> None:

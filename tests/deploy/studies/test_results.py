@@ -129,6 +129,11 @@ def test_rows_refuses_a_row_the_plan_has_not_and_a_kept_table_of_the_other_kind(
     with pytest.raises(ValueError, match=r"results\.json is a quick run; use another --out"):
         run_results(quick=False, out=tmp_path, only=["ship-seed"])
     assert json.loads((tmp_path / "results.json").read_text()) == {"quick": True, "rows": {}}  # untouched
+    cut = '{"quick": false, "rows": {"ship-seed"'  # a table cut short
+    (tmp_path / "results.json").write_text(cut)
+    with pytest.raises(ValueError, match=r"results\.json is not a results table \(JSONDecodeError: "):
+        run_results(quick=False, out=tmp_path, only=["ship-seed"])
+    assert (tmp_path / "results.json").read_text() == cut  # kept as it was
 
 
 @pytest.mark.slow  # flies the thesis' three targets
