@@ -54,18 +54,34 @@ def load_run_checkpoint(directory: Path) -> tuple[dict[str, Any], dict[str, Any]
 
 
 def load_policy(checkpoint: Path, task: str | None = None) -> tuple[LocalPolicy, ExperimentConfig, str]:
-    """The deterministic policy of ``task`` (default: the first) in ``checkpoint``, its config and name."""
+    """The deterministic policy of ``task`` (default: the first) in ``checkpoint``, its config and name.
+
+    Where the checkpoint pinned the task's env (``env_kwargs_pinned``: every default resolved when it
+    was written), the config's env kwargs are those, so the policy flies the env it was trained in even
+    after a default has changed."""
     states, meta = load_run_checkpoint(checkpoint)
     cfg = ExperimentConfig.model_validate(meta["config"])
-    tasks = {t.task_name: t for t in cfg.all_tasks()}
-    name = task or next(iter(tasks))
-    if name not in tasks:
-        raise CheckpointError(f"{checkpoint}: no task {name!r}; it has {sorted(tasks)}")
+    names = [t.task_name for t in cfg.all_tasks()]
+    name = task or names[0]
+    if name not in names:
+        raise CheckpointError(f"{checkpoint}: no task {name!r}; it has {sorted(names)}")
     info = meta["tasks"][name]
-    policy = LocalPolicy(info["obs_dim"], info["act_dim"], tasks[name].agent.actor_hidden)
+    if info.get("env_kwargs_pinned") is not None:
+        cfg = _with_env_kwargs(meta["config"], names.index(name), info["env_kwargs_pinned"])
+    agent = cfg.all_tasks()[names.index(name)].agent
+    policy = LocalPolicy(info["obs_dim"], info["act_dim"], agent.actor_hidden)
     params = {k: v.numpy() for k, v in states[name]["actor"].items()}
     policy.load(PolicyWeights(int(info["version"]), params))
     return policy, cfg, name
+
+
+def _with_env_kwargs(config: dict[str, Any], index: int, kwargs: dict[str, Any]) -> ExperimentConfig:
+    """The run config ``config`` with the env kwargs of its task number ``index`` (0: the top-level one)
+    replaced by ``kwargs``."""
+    config = copy.deepcopy(config)
+    holder = config if index == 0 else config["tasks"][index - 1]
+    holder.setdefault("env", {})["kwargs"] = kwargs
+    return ExperimentConfig.model_validate(config)
 
 
 def init_learners(directory: Path, learners: dict[str, DDPGLearner]) -> None:

@@ -1,24 +1,29 @@
-"""What the replay and the learner must know about a task's env: its sizes and reward objectives."""
+"""What the replay, the learner and a checkpoint must know about a task's env: its sizes, reward
+objectives and the kwargs that rebuild it."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
 from distributed.config import TaskConfig
+from envs.batched import pinned_kwargs
 from envs.factory import BoxVectorEnv, make_vector_env
 
 
 @dataclass(frozen=True)
 class EnvSpec:
     """Sizes of one task; ``reward_weights`` is set when the learner has one critic head per objective;
-    ``reports_success``: the env's step info carries a ``success`` flag (the ship goals do)."""
+    ``reports_success``: the env's step info carries a ``success`` flag (the ship goals do);
+    ``pinned_kwargs``: the kwargs that rebuild the env as it was built, defaults resolved (tether envs)."""
 
     obs_dim: int
     act_dim: int
     reward_weights: tuple[float, ...] | None = None
     reports_success: bool = False
+    pinned_kwargs: dict[str, Any] | None = None
 
     @property
     def reward_dim(self) -> int:
@@ -48,6 +53,6 @@ def env_spec(task: TaskConfig) -> EnvSpec:
         spec = spec_of(env, task)
         env.reset(seed=0)
         _, _, _, _, info = env.step(np.zeros((1, spec.act_dim), env.single_action_space.dtype))
-        return replace(spec, reports_success="success" in info)
+        return replace(spec, reports_success="success" in info, pinned_kwargs=pinned_kwargs(env))
     finally:
         env.close()

@@ -60,6 +60,7 @@ def write_run_checkpoint(
 def _task_meta(cfg: ExperimentConfig, t: TaskState, version: int) -> dict[str, Any]:
     return {
         "env_id": t.cfg.env.id,
+        "env_kwargs_pinned": t.spec.pinned_kwargs,
         "obs_dim": t.spec.obs_dim,
         "act_dim": t.spec.act_dim,
         "reward_weights": t.spec.reward_weights,

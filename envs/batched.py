@@ -129,6 +129,11 @@ class BatchedVectorEnv(VectorEnv):
         self._episodes = _Episodes(self.num_envs, max_episode_steps)
         self.render_mode = None
 
+    @property
+    def max_episode_steps(self) -> int:
+        """The time limit: an episode is truncated after this many steps."""
+        return self._episodes.max_episode_steps
+
     def reset(
         self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
@@ -169,6 +174,23 @@ def inner_task(env: VectorEnv) -> BatchTask:
     while isinstance(task, FrameStack):
         task = task.task
     return task
+
+
+def pinned_kwargs(env: VectorEnv) -> dict[str, Any] | None:
+    """Keyword arguments that rebuild ``env`` as it is whatever the defaults become (its task's whole
+    resolved config, its frame stack and its time limit), for a checkpoint to keep; None for an env that
+    is not a batched task that can say so (a Gymnasium ``SyncVectorEnv``)."""
+    base = env.unwrapped
+    if not isinstance(base, BatchedVectorEnv):
+        return None
+    task, stack = base.task, {}
+    if isinstance(task, FrameStack):
+        stack = {"frame_stack": task.frames, "frame_spacing": task.spacing}
+        task = task.task
+    pin = getattr(task, "pinned_kwargs", None)
+    if pin is None:
+        return None
+    return {**pin(), **stack, "max_episode_steps": base.max_episode_steps}
 
 
 class SingleEnv(gym.Env):

@@ -105,6 +105,15 @@ class MavTask:
         self.single_action_space = spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
         self.held_s = np.zeros(num_envs)  # time at the goal without a break (goals with ``at_goal``)
 
+    def pinned_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments that rebuild this task whatever the defaults become: its whole config (the
+        randomisation switch folded in), its goal and its observation view."""
+        return {
+            "config": self.cfg.model_dump(mode="json"),
+            "goal": self.goal.model_dump(mode="json"),
+            "observation": "raw" if self.raw_observation else "normalised",
+        }
+
     def reset(self, rows: NDArray[np.bool_], rng: np.random.Generator) -> None:
         """Start new episodes (fresh randomised parameters) in ``rows``."""
         n = int(rows.sum())

@@ -78,6 +78,10 @@ class ShipTask:
         self.single_action_space = spaces.Box(-1.0, 1.0, (act_dim,), np.float32)
         self.single_observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (len(obs_names),), np.float32)
 
+    def pinned_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments that rebuild this task whatever the defaults become: its whole config."""
+        return {"config": self.config.model_dump(mode="json")}
+
     # ---------------------------------------------------------------- reset
     def reset(
         self, rows: NDArray[np.bool_], rng: np.random.Generator, options: dict[str, Any] | None = None
