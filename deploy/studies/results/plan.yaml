@@ -70,6 +70,23 @@ rows:
     test: {suite: layouts, episodes: 200, seed: 9000002}
     goal: {text: ">= 95 %", at_least: 0.95}
     baselines: [random, straight, full_rudder]
+  # Three fresh training seeds of the shipped recipe (24 rays), 15 min each, and the same recipe with the
+  # thesis' 4 rays (rules: deploy/studies/logs/rules_2026-12-24_obstacle_avoidance_seeds.md, committed
+  # before any training). The same test draw as the shipped policy's row above, so the rows are paired.
+  - name: ship-obstacle-avoidance-seeds
+    policies: [Ship-ObstacleAvoidance-v0-24rays/seed1, Ship-ObstacleAvoidance-v0-24rays/seed2, Ship-ObstacleAvoidance-v0-24rays/seed3]
+    what: "Ship-ObstacleAvoidance-v0, the shipped recipe (24 rays), seeds 1-3, 15 min: 200 generated layouts, 600 s without contact"
+    metric: success_rate
+    test: {suite: layouts, episodes: 200, seed: 9000002}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder]
+  - name: ship-obstacle-avoidance-4rays
+    policies: [Ship-ObstacleAvoidance-v0-4rays/seed1, Ship-ObstacleAvoidance-v0-4rays/seed2, Ship-ObstacleAvoidance-v0-4rays/seed3]
+    what: "Ship-ObstacleAvoidance-v0, the thesis' 4 range sensors (else the shipped recipe), seeds 1-3, 15 min: 200 generated layouts, 600 s without contact"
+    metric: success_rate
+    test: {suite: layouts, episodes: 200, seed: 9000002}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder]
   - name: ship-docking
     policies: [Ship-Docking-v0]
     what: "Ship-Docking-v0: 200 pier layouts, reach the berth"
