@@ -7,7 +7,7 @@ layout randomly about the origin so that start heading and position vary.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,7 +80,9 @@ def random_segments(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> La
     return Layouts(segments, clear > _CLEARANCE_M, start, target)
 
 
-GENERATORS: dict[str, Callable[[int, np.random.Generator, ObstacleConfig], Layouts]] = {
+Generator = Callable[[int, np.random.Generator, ObstacleConfig], Layouts]
+
+GENERATORS: dict[str, Generator] = {
     "channel": channel,
     "piers": piers,
     "random": random_segments,
@@ -95,9 +97,15 @@ def _rotate(xy: Array, c: Array, s: Array, shift: Array) -> Array:
 
 def generate(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
     """``n`` layouts of kinds drawn uniformly from ``cfg.layouts``, randomly rotated and shifted."""
-    kinds: list[LayoutKind] = list(cfg.layouts)
+    layouts: list[LayoutKind] = list(cfg.layouts)
+    return mix(n, rng, cfg, [GENERATORS[kind] for kind in layouts])
+
+
+def mix(n: int, rng: np.random.Generator, cfg: ObstacleConfig, kinds: Sequence[Generator]) -> Layouts:
+    """``n`` layouts of ``kinds`` drawn uniformly, padded to one segment count, rotated and shifted
+    randomly about the origin."""
     pick = rng.integers(0, len(kinds), n)
-    parts = {k: GENERATORS[kind](int((pick == k).sum()), rng, cfg) for k, kind in enumerate(kinds)}
+    parts = {k: make(int((pick == k).sum()), rng, cfg) for k, make in enumerate(kinds)}
     width = max(p.segments.shape[1] for p in parts.values())
     out = Layouts(np.zeros((n, width, 4)), np.zeros((n, width), bool), np.zeros((n, 3)), np.zeros((n, 2)))
     for k, part in parts.items():

@@ -24,7 +24,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator
 
 from envs.ship.config import LayoutKind, ObstacleConfig
-from envs.ship.layouts import generate
+from envs.ship.layouts import Layouts, generate
+from envs.ship.unseen_layouts import generate_unseen
 
 Segment = tuple[float, float, float, float]
 
@@ -304,15 +305,30 @@ def layout_scenarios(
     kinds, rotations and shifts, starting at ``speed_mps``; the target is the layout's own (the far end
     of a channel, a pier slot, 3 km past random segments)."""
     lay = generate(n, np.random.default_rng(seed), ObstacleConfig(layouts=layouts))
+    return _as_scenarios(lay, f"layout-{seed}", max_time_s, speed_mps)
+
+
+def unseen_layout_scenarios(
+    n: int, seed: int, *, max_time_s: float = 600.0, speed_mps: float = 7.0
+) -> list[Scenario]:
+    """``n`` scenarios among layouts unlike the training generator's (:mod:`envs.ship.unseen_layouts`:
+    narrow and bent channels, jetties, a breakwater's gap), for testing only."""
+    return _as_scenarios(
+        generate_unseen(n, np.random.default_rng(seed)), f"unseen-{seed}", max_time_s, speed_mps
+    )
+
+
+def _as_scenarios(lay: Layouts, prefix: str, max_time_s: float, speed_mps: float) -> list[Scenario]:
+    """One scenario per generated layout, named ``PREFIX-000`` on, starting at ``speed_mps``."""
     return [
         Scenario(
-            name=f"layout-{seed}-{i:03d}",
+            name=f"{prefix}-{i:03d}",
             start=Start(x=lay.start[i, 0], y=lay.start[i, 1], psi=lay.start[i, 2], u=speed_mps),
             target=Point(x=lay.target[i, 0], y=lay.target[i, 1]),
             obstacles=[tuple(seg) for seg in lay.segments[i][lay.valid[i]].tolist()],
             max_time_s=max_time_s,
         )
-        for i in range(n)
+        for i in range(len(lay.start))
     ]
 
 

@@ -16,7 +16,7 @@ from envs.factory import make_vector_env
 from envs.mav.baselines import AttitudePD, UniformRandom
 from envs.mav.config import MavConfig
 from envs.ship.baselines import Policy
-from envs.ship.scenarios import Scenario, layout_scenarios, random_scenarios, suite
+from envs.ship.scenarios import Scenario, layout_scenarios, random_scenarios, suite, unseen_layout_scenarios
 from envs.trees import merge_trees
 
 POLICIES = Path(__file__).resolve().parents[2] / "policies"
@@ -42,6 +42,8 @@ def scenarios(row: Row, episodes: int) -> list[Scenario]:
         return random_scenarios(episodes, seed)
     if kind == "piers":
         return layout_scenarios(episodes, seed, layouts=("piers",))
+    if kind == "unseen":
+        return unseen_layout_scenarios(episodes, seed)
     return layout_scenarios(episodes, seed)
 
 

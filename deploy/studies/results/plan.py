@@ -14,7 +14,7 @@ Metric = Literal["success_rate", "survival_rate", "mean_return"]
 Baseline = Literal[
     "random", "best_fixed_throttle", "attitude_pd", "straight", "full_rudder", "steer_to_target"
 ]
-SuiteKind = Literal["random", "layouts", "piers", "ship-seed"]
+SuiteKind = Literal["random", "layouts", "piers", "unseen", "ship-seed"]
 
 
 class _Frozen(BaseModel):
@@ -23,7 +23,8 @@ class _Frozen(BaseModel):
 
 class TestDraw(_Frozen):
     """What a row flies: ``episodes`` MAV episodes from ``seed`` or, with ``suite``, as many ship scenarios
-    (``random`` targets, ``layouts``, ``piers``) drawn with ``seed``; or the fixed thesis ``ship-seed``
+    (``random`` targets, ``layouts``, ``piers``, or ``unseen``: layouts unlike the training generator's)
+    drawn with ``seed``; or the fixed thesis ``ship-seed``
     suite, which has neither."""
 
     episodes: int | None = Field(None, gt=0)
