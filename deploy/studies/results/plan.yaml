@@ -87,6 +87,23 @@ rows:
     test: {suite: layouts, episodes: 200, seed: 9000002}
     goal: {text: ">= 95 %", at_least: 0.95}
     baselines: [random, straight, full_rudder]
+  # Layouts unlike the training generator's (envs/ship/unseen_layouts.py: narrow and bent channels,
+  # jetties, a breakwater's gap; rules: deploy/studies/logs/rules_2026-12-24_unseen_layouts.md, committed
+  # before any flight).
+  - name: ship-obstacle-avoidance-unseen
+    policies: [Ship-ObstacleAvoidance-v0]
+    what: "Ship-ObstacleAvoidance-v0: 100 layouts unlike the training generator's (narrow, bent, jetties, a gap), 600 s without contact"
+    metric: success_rate
+    test: {suite: unseen, episodes: 100, seed: 9000004}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder]
+  - name: ship-obstacle-avoidance-unseen-seeds
+    policies: [Ship-ObstacleAvoidance-v0-24rays/seed1, Ship-ObstacleAvoidance-v0-24rays/seed2, Ship-ObstacleAvoidance-v0-24rays/seed3]
+    what: "Ship-ObstacleAvoidance-v0, the shipped recipe (24 rays), seeds 1-3, 15 min: 100 layouts unlike the training generator's, 600 s without contact"
+    metric: success_rate
+    test: {suite: unseen, episodes: 100, seed: 9000004}
+    goal: {text: ">= 95 %", at_least: 0.95}
+    baselines: [random, straight, full_rudder]
   - name: ship-docking
     policies: [Ship-Docking-v0]
     what: "Ship-Docking-v0: 200 pier layouts, reach the berth"
