@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from actors.policy import LocalPolicy
 from distributed.config import ExperimentConfig
 from learner.batch import PolicyWeights
@@ -67,7 +69,14 @@ def load_policy(checkpoint: Path, task: str | None = None) -> tuple[LocalPolicy,
         raise CheckpointError(f"{checkpoint}: no task {name!r}; it has {sorted(names)}")
     info = meta["tasks"][name]
     if info.get("env_kwargs_pinned") is not None:
-        cfg = _with_env_kwargs(meta["config"], names.index(name), info["env_kwargs_pinned"])
+        try:
+            cfg = _with_env_kwargs(meta["config"], names.index(name), info["env_kwargs_pinned"])
+        except ValidationError as e:
+            where = ".".join(str(k) for k in e.errors()[0]["loc"])
+            raise CheckpointError(
+                f"{Path(checkpoint) / 'meta.json'}: task {name!r}: env_kwargs_pinned is not a valid env "
+                f"kwargs mapping ({where}: {e.errors()[0]['msg']})"
+            ) from None
     agent = cfg.all_tasks()[names.index(name)].agent
     policy = LocalPolicy(info["obs_dim"], info["act_dim"], agent.actor_hidden)
     params = {k: v.numpy() for k, v in states[name]["actor"].items()}

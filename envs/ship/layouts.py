@@ -35,12 +35,16 @@ def _u(rng: np.random.Generator, lo: float, hi: float, n: int) -> Array:
     return rng.uniform(lo, hi, n)
 
 
+def channel_walls(half: Array, x0: float, x1: float) -> Array:
+    """The two walls ``(n, 2, 4)`` of straight channels of half-widths ``half (n,)`` from ``x0`` to ``x1``."""
+    n = len(half)
+    return np.stack([np.stack([np.full(n, x0), s * half, np.full(n, x1), s * half], -1) for s in (-1, 1)], 1)
+
+
 def channel(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
     """Two parallel walls 300-800 m apart and 4 km long; start at one end, target at the other."""
     half_w, x0, x1 = _u(rng, 150, 400, n), -500.0, 3500.0
-    walls = np.stack(
-        [np.stack([np.full(n, x0), s * half_w, np.full(n, x1), s * half_w], -1) for s in (-1, 1)], axis=1
-    )
+    walls = channel_walls(half_w, x0, x1)
     start = np.stack([np.zeros(n), _u(rng, -0.3, 0.3, n) * half_w, np.radians(_u(rng, -15, 15, n))], -1)
     target = np.stack([np.full(n, x1 - 500), np.zeros(n)], -1)
     return Layouts(walls, np.ones(walls.shape[:2], bool), start, target)

@@ -17,40 +17,30 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs.ship.config import ObstacleConfig
-from envs.ship.layouts import Generator, Layouts, mix
+from envs.ship.layouts import Generator, Layouts, channel_walls, mix
 
 Array = NDArray[np.float64]
 _X0, _BEND_X, _LENGTH = -500.0, 1500.0, 4000.0  # channel start, bend and length (m)
 
 
-def _u(rng: np.random.Generator, lo: float, hi: float, n: int) -> Array:
-    return rng.uniform(lo, hi, n)
-
-
 def _start(n: int, rng: np.random.Generator, half: Array, heading_deg: float) -> Array:
     """Starts near the centre line (within 10 % of ``half``), heading within ``heading_deg`` of north."""
-    heading = np.radians(_u(rng, -heading_deg, heading_deg, n))
-    return np.stack([np.zeros(n), _u(rng, -0.1, 0.1, n) * half, heading], -1)
-
-
-def _walls(half: Array, x0: float, x1: float) -> Array:
-    """The two walls ``(n, 2, 4)`` of a straight channel of half-width ``half`` from ``x0`` to ``x1``."""
-    n = len(half)
-    return np.stack([np.stack([np.full(n, x0), s * half, np.full(n, x1), s * half], -1) for s in (-1, 1)], 1)
+    heading = np.radians(rng.uniform(-heading_deg, heading_deg, n))
+    return np.stack([np.zeros(n), rng.uniform(-0.1, 0.1, n) * half, heading], -1)
 
 
 def narrow(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
     """A straight channel 200-300 m wide, 4 km long."""
-    half = _u(rng, 100, 150, n)
-    segments = _walls(half, _X0, _X0 + _LENGTH)
+    half = rng.uniform(100, 150, n)
+    segments = channel_walls(half, _X0, _X0 + _LENGTH)
     target = np.stack([np.full(n, _X0 + _LENGTH - 500), np.zeros(n)], -1)
     return Layouts(segments, np.ones(segments.shape[:2], bool), _start(n, rng, half, 5.0), target)
 
 
 def bend(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
     """A channel 300-600 m wide turning by 15-30 deg to either side at x = 1.5 km, 2.5 km on after it."""
-    half = _u(rng, 150, 300, n)
-    beta = np.radians(_u(rng, 15, 30, n)) * rng.choice([-1.0, 1.0], n)
+    half = rng.uniform(150, 300, n)
+    beta = np.radians(rng.uniform(15, 30, n)) * rng.choice([-1.0, 1.0], n)
     d2 = np.stack([np.cos(beta), np.sin(beta)], -1)  # the second leg's direction
     n1, n2 = np.array([0.0, 1.0]), np.stack([-np.sin(beta), np.cos(beta)], -1)
     corner, end = np.array([_BEND_X, 0.0]), np.array([_BEND_X, 0.0]) + 2500.0 * d2
@@ -67,14 +57,14 @@ def bend(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
 def stubs(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
     """A channel 500-800 m wide with 3 jetties 600-900 m apart, alternately from either wall, each
     reaching 25-45 % of the width into it."""
-    half = _u(rng, 250, 400, n)
+    half = rng.uniform(250, 400, n)
     first_side = rng.choice([-1.0, 1.0], n)
     x = 400.0 + np.cumsum(rng.uniform(600, 900, (n, 3)), axis=1)  # 1.0-1.3 km, then every 0.6-0.9 km
     side = first_side[:, None] * np.array([1.0, -1.0, 1.0])
     reach = rng.uniform(0.25, 0.45, (n, 3)) * 2 * half[:, None]
     wall_y = side * half[:, None]
     jetties = np.stack([x, wall_y, x, wall_y - side * reach], -1)
-    segments = np.concatenate([_walls(half, _X0, _X0 + _LENGTH), jetties], 1)
+    segments = np.concatenate([channel_walls(half, _X0, _X0 + _LENGTH), jetties], 1)
     target = np.stack([np.full(n, _X0 + _LENGTH - 500), np.zeros(n)], -1)
     return Layouts(segments, np.ones(segments.shape[:2], bool), _start(n, rng, half, 10.0), target)
 
@@ -82,10 +72,10 @@ def stubs(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
 def gap(n: int, rng: np.random.Generator, cfg: ObstacleConfig) -> Layouts:
     """A breakwater across the course 1.2-2 km ahead, from y = -3 to +3 km, with one opening 300-500 m
     wide centred within 400 m of the course line."""
-    wall_x, width, centre = _u(rng, 1200, 2000, n), _u(rng, 300, 500, n), _u(rng, -400, 400, n)
+    wall_x, width, centre = rng.uniform(1200, 2000, n), rng.uniform(300, 500, n), rng.uniform(-400, 400, n)
     left = np.stack([wall_x, np.full(n, -3000.0), wall_x, centre - width / 2], -1)
     right = np.stack([wall_x, centre + width / 2, wall_x, np.full(n, 3000.0)], -1)
-    start = np.stack([np.zeros(n), np.zeros(n), np.radians(_u(rng, -20, 20, n))], -1)
+    start = np.stack([np.zeros(n), np.zeros(n), np.radians(rng.uniform(-20, 20, n))], -1)
     target = np.stack([wall_x + 1500, centre], -1)
     return Layouts(np.stack([left, right], 1), np.ones((n, 2), bool), start, target)
 

@@ -115,3 +115,13 @@ def test_every_shipped_policy_pins_its_env() -> None:
         meta = json.loads(meta_path.read_text())
         for name, task in meta["tasks"].items():
             assert task.get("env_kwargs_pinned"), (meta_path, name)
+
+
+def test_a_damaged_pin_is_refused_in_one_line_naming_the_file(tmp_path) -> None:
+    from learner.checkpoint import CheckpointError
+
+    with pytest.raises(CheckpointError) as err:
+        load_policy(_checkpoint(tmp_path / "bad", ["not", "a", "mapping"]))  # type: ignore[arg-type]
+    message = str(err.value)
+    assert "\n" not in message and "meta.json" in message and "env_kwargs_pinned" in message, message
+    assert "env.kwargs" in message, message
