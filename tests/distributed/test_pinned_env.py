@@ -125,3 +125,16 @@ def test_a_damaged_pin_is_refused_in_one_line_naming_the_file(tmp_path) -> None:
     message = str(err.value)
     assert "\n" not in message and "meta.json" in message and "env_kwargs_pinned" in message, message
     assert "env.kwargs" in message, message
+
+
+def test_a_pin_naming_a_field_this_version_lacks_is_refused_in_one_line(tmp_path) -> None:
+    """A checkpoint written by another version: its pin builds no env here, and says so before a flight."""
+    from learner.checkpoint import CheckpointError
+
+    pinned = pinned_kwargs(make_vector_env(MAV, 1))
+    pinned["config"]["action"]["gone_field"] = 1.0
+    with pytest.raises(CheckpointError) as err:
+        load_policy(_checkpoint(tmp_path / "old", pinned))
+    message = str(err.value)
+    assert "\n" not in message and "meta.json" in message and "env_kwargs_pinned" in message, message
+    assert "gone_field" in message and MAV in message, message
