@@ -153,6 +153,26 @@ rows:
     goal: {text: ">= 80 %", at_least: 0.80}
     baselines: [random, best_fixed_throttle, attitude_pd]
     pd_height_m: 1.2
+  # Three fresh training seeds of the shipped free-flight recipe, nominal and under the env's default
+  # randomisation (rules: deploy/studies/logs/rules_2026-12-24_free_flight_seeds.md, committed before any
+  # training). The nominal row flies the shipped row's episodes (paired); test seed 9 000 018 was fixed in
+  # those rules, before any flight with it.
+  - name: mav-free-flight-5hz-seeds
+    policies: [MAV-FreeFlight-v0-5hz-nominal/seed1, MAV-FreeFlight-v0-5hz-nominal/seed2, MAV-FreeFlight-v0-5hz-nominal/seed3]
+    what: "MAV-FreeFlight-v0, 5 Hz, nominal, the shipped recipe, seeds 1-3, 15 min: 10 s of free flight held, 200 episodes"
+    metric: survival_rate
+    test: {episodes: 200, seed: 9000015}
+    goal: {text: ">= 80 %", at_least: 0.80}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.2
+  - name: mav-free-flight-5hz-randomised-seeds
+    policies: [MAV-FreeFlight-v0-5hz-randomised/seed1, MAV-FreeFlight-v0-5hz-randomised/seed2, MAV-FreeFlight-v0-5hz-randomised/seed3]
+    what: "MAV-FreeFlight-v0, 5 Hz, randomised (else the shipped recipe), seeds 1-3, 15 min: 10 s of free flight held, 200 episodes"
+    metric: survival_rate
+    test: {episodes: 200, seed: 9000018}
+    goal: {text: ">= 80 %", at_least: 0.80}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.2
   - name: mav-waypoint-10hz
     policies: [MAV-Waypoint-v0]
     what: "MAV-Waypoint-v0, 10 Hz, nominal: 5 s within 0.1 m of the waypoint, 200 episodes"
