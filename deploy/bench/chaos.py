@@ -9,7 +9,8 @@ valid (finite, discount ``gamma^m`` for ``m <= n_step``, a window shorter than `
 episode ended, the MAV's position moving no faster than it can between ``obs`` and ``next_obs``); no
 idempotency key is stored twice; the rows lost to the SIGKILL are at most what one persist interval holds;
 the resumed run continues the weight versions and the replay; and it still learns (its final checkpoint,
-evaluated per task on the run's evaluation episodes, above the uniform-random policy on the same ones).
+evaluated per task on the run's evaluation episodes, above the uniform-random policy on the same ones, in
+every task or in those the plan names).
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ class ChaosPlan:
     kills: int = 12
     resume_s: float = 90.0
     seed: int = 0
+    learning_tasks: tuple[str, ...] | None = None  # the tasks that must beat random at the end; None: all
 
 
 def chaos_config() -> ExperimentConfig:
@@ -276,8 +278,9 @@ def run_chaos(plan: ChaosPlan, run_dir: Path, say: Any = print) -> dict[str, Any
         "remote_failures": chaos_end.get("remote_failures", {}),  # under chaos
         "actor_restarts": {n: t.get("actor_restarts") for n, t in chaos_end.get("tasks", {}).items()},
     }
-    report["learning"] = all(
-        evals.get(n) is not None and evals[n] > random_returns[n] for n in random_returns
+    judged = random_returns if plan.learning_tasks is None else plan.learning_tasks
+    report["learning"] = bool(judged) and all(
+        evals.get(n) is not None and evals[n] > random_returns[n] for n in judged
     )
     report["passed"] = (
         report["kills"] >= plan.kills and report["invalid_transitions"] == 0 and report["duplicate_keys"] == 0
