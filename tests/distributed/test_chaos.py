@@ -16,8 +16,8 @@ pytestmark = [pytest.mark.ray, pytest.mark.slow]
 
 def test_a_run_under_kills_and_a_sigkill_loses_and_corrupts_nothing(tmp_path: Path) -> None:
     # Learning is judged on the ship alone: after 45-100 s of training it beat random by 168-247 in each
-    # recorded run, while the MAV's 8-episode return is no signal yet (22.6 in one clean CI run, -0.19 and
-    # -3.76 below random's 2.47 in two others); `tether bench chaos` (240 s + 90 s) judges both.
+    # recorded run, while the MAV's 8-episode return is no signal yet (22.6 in one run, -0.19 and
+    # -3.76 below random's 2.47 in two clean CI runs); `tether bench chaos` (240 s + 90 s) judges both.
     plan = ChaosPlan(chaos_s=70.0, kills=10, resume_s=30.0, seed=1, learning_tasks=("Ship-PathPlanning-v0",))
     r = run_chaos(plan, tmp_path / "run", say=lambda _: None)
     assert r["kills"] >= 10 and set(r["kinds"]) == {"sim actor", "shard", "weight store", "evaluation"}
