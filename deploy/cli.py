@@ -21,15 +21,10 @@ from actors.rerun_log.viewer import (
     web_url,
     web_view_command,
 )
-from deploy.config_loader import (
-    ConfigError,
-    format_validation_error,
-    load_config,
-    override_config,
-    resolve_config_path,
-)
+from deploy.config_loader import ConfigError, load_config, override_config, resolve_config_path
 from deploy.rig.cli import add_rig_commands
 from distributed.run_summary import summary_lines
+from envs.documents import format_validation_error
 from learner.checkpoint import CheckpointError
 
 

@@ -11,10 +11,11 @@ import yaml
 from pydantic import ValidationError
 
 from distributed.config import ExperimentConfig
-from envs.ship.scenarios import (
+from envs.documents import (
     DocumentError,
     DocumentLimits,
     check_document,
+    format_validation_error,
     load_yaml_limited,
     short,
     yaml_problem,
@@ -82,15 +83,6 @@ def override_config(cfg: ExperimentConfig, overrides: list[str]) -> ExperimentCo
         return ExperimentConfig.model_validate(tree)
     except ValidationError as e:
         raise ConfigError(format_validation_error("checkpoint config", e)) from None
-
-
-def format_validation_error(source: str, err: ValidationError) -> str:
-    """``source: agent.tau: Input should be a finite number (+1 more)``: the first error, on one line."""
-    first = err.errors()[0]
-    where = ".".join(str(p) for p in first["loc"]) or "(top level)"
-    kind = "unknown key" if first["type"] == "extra_forbidden" else " ".join(first["msg"].split())
-    more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
-    return f"{source}: {short(where, 200)}: {short(kind, 300)}{more}"
 
 
 def _read_tree(file: Path) -> dict[str, Any]:

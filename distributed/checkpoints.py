@@ -11,6 +11,7 @@ from pydantic import ValidationError
 
 from actors.policy import LocalPolicy
 from distributed.config import ExperimentConfig
+from envs.documents import format_validation_error
 from envs.factory import make_vector_env
 from learner.batch import PolicyWeights
 from learner.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
@@ -74,7 +75,8 @@ def load_policy(checkpoint: Path, task: str | None = None) -> tuple[LocalPolicy,
         try:
             cfg = _with_env_kwargs(meta["config"], names.index(name), info["env_kwargs_pinned"])
         except ValidationError as e:
-            raise CheckpointError(f"{where} is not a valid env kwargs mapping ({_first_error(e)})") from None
+            bad = f"{where} is not a valid env kwargs mapping"
+            raise CheckpointError(format_validation_error(bad, e)) from None
         _check_builds(cfg.all_tasks()[names.index(name)].env.id, info["env_kwargs_pinned"], where)
     agent = cfg.all_tasks()[names.index(name)].agent
     policy = LocalPolicy(info["obs_dim"], info["act_dim"], agent.actor_hidden)
@@ -83,21 +85,17 @@ def load_policy(checkpoint: Path, task: str | None = None) -> tuple[LocalPolicy,
     return policy, cfg, name
 
 
-def _first_error(e: Exception) -> str:
-    """One line for ``e``: a pydantic error's first field and message, else its first line."""
-    if isinstance(e, ValidationError):
-        first = e.errors()[0]
-        return f"{'.'.join(str(k) for k in first['loc'])}: {first['msg']}"
-    return str(e).splitlines()[0] if str(e) else type(e).__name__
-
-
 def _check_builds(env_id: str, kwargs: dict[str, Any], where: str) -> None:
     """Raise :class:`CheckpointError` unless ``kwargs`` still build ``env_id`` (a pin written by another
     version can name a field this one has not)."""
+    refused = f"{where} builds no {env_id} in this version"
     try:
         make_vector_env(env_id, 1, **kwargs).close()
-    except (TypeError, ValueError) as e:  # pydantic's ValidationError is a ValueError
-        raise CheckpointError(f"{where} builds no {env_id} in this version ({_first_error(e)})") from None
+    except ValidationError as e:
+        raise CheckpointError(format_validation_error(refused, e)) from None
+    except (TypeError, ValueError) as e:
+        first = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise CheckpointError(f"{refused} ({first})") from None
 
 
 def _with_env_kwargs(config: dict[str, Any], index: int, kwargs: dict[str, Any]) -> ExperimentConfig:

@@ -8,6 +8,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from actors.noise import NoiseConfig
+from envs.documents import format_validation_error
 from envs.mav.config import MavConfig
 from hardware_actor.emulator.rig import emulator_config
 from hardware_actor.safety import SafetyLimits
@@ -107,10 +108,8 @@ class RigConfig(BaseModel):
             raise ValueError("rig.emulator_mav: control_hz is the world rate of the emulator (100 Hz)")
         try:
             self.emulated_mav()  # a bad field is reported here, before the run starts
-        except ValidationError as e:  # on one line: the CLI prints it as one
-            first, more = e.errors()[0], (f" (+{e.error_count() - 1} more)" if e.error_count() > 1 else "")
-            where = ".".join(str(p) for p in first["loc"]) or "(top level)"
-            raise ValueError(f"rig.emulator_mav: {where}: {first['msg']}{more}") from None
+        except ValidationError as e:
+            raise ValueError(format_validation_error("rig.emulator_mav", e)) from None
         return self
 
     def stale_mocap_s(self) -> float:
