@@ -127,6 +127,30 @@ rows:
     goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
     baselines: [random, best_fixed_throttle, attitude_pd]
     pd_height_m: 1.3
+  # The MAV report's DDPG (512-256-128, its upward-velocity reward), three training seeds of 900 s (rules,
+  # committed before any training: deploy/studies/logs/rules_2026-12-24_mav_report_ddpg.md). Flown on the
+  # 5 Hz row's episodes and scored on that row's reward (the StringClimbGoal defaults: height held, wear
+  # and crash penalties), so the two rows share one measure.
+  - name: mav-string-climb-5hz-report-ddpg
+    policies: [MAV-StringClimb-v0-5hz-report-ddpg/seed1, MAV-StringClimb-v0-5hz-report-ddpg/seed2, MAV-StringClimb-v0-5hz-report-ddpg/seed3]
+    what: "MAV-StringClimb-v0, 5 Hz, randomised, the MAV report's DDPG and reward, seeds 1-3, 15 min: mean return (height reward) of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000012}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+    env_overrides: {goal: {height_weight: 1.0, climb_weight: 0.0, wear_weight: 0.05, crash_penalty: 10.0}}
+  # One change from the report's set-up: TD3 in place of DDPG (rules, committed before any training:
+  # deploy/studies/logs/rules_2026-12-24_mav_report_td3.md). The same episodes and measure.
+  - name: mav-string-climb-5hz-report-td3
+    policies: [MAV-StringClimb-v0-5hz-report-td3/seed1, MAV-StringClimb-v0-5hz-report-td3/seed2, MAV-StringClimb-v0-5hz-report-td3/seed3]
+    what: "MAV-StringClimb-v0, 5 Hz, randomised, the MAV report's set-up with TD3 in place of DDPG, seeds 1-3, 15 min: mean return (height reward) of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000012}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+    env_overrides: {goal: {height_weight: 1.0, climb_weight: 0.0, wear_weight: 0.05, crash_penalty: 10.0}}
   - name: mav-string-climb-5hz-tilt80
     policies: [MAV-StringClimb-v0-5hz-tilt80]
     what: "MAV-StringClimb-v0, 5 Hz, randomised, episodes end past 80 deg tilt: mean return of 200 episodes"
