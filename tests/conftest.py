@@ -1,11 +1,53 @@
-"""Shared fixtures: one real local Ray for the whole session (Ray's testing tips), and one torch thread in
-the test process, as in every actor (a second thread only spins against the Ray workers on 2 cores)."""
+"""Shared fixtures: one real local Ray for the whole session (Ray's testing tips), one torch thread in the
+test process, as in every actor (a second thread only spins against the Ray workers on 2 cores), and the
+shipped policies' re-flights, flown in the background while the rest of the suite runs."""
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+from concurrent.futures import Future, ProcessPoolExecutor
 
 import pytest
+
+REFLIGHT = "test_policy_reflies_inside_its_committed_interval_on_the_tables_test_seeds"
+_FLIGHTS = pytest.StashKey[tuple[ProcessPoolExecutor, dict[tuple[str, str], Future]]]()
+
+
+@pytest.hookimpl(trylast=True)  # after -k and -m have deselected what will not run
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Start the selected re-flights of shipped policies now, one process per core at the lowest priority,
+    and move their tests to the end. They are pure CPU and deterministic, so they take only what the rest
+    of the suite leaves idle (its one-process units, its Ray and rig tests waiting on real time) and cannot
+    slow a timed test; the tests then collect what was flown."""
+    reflights = [i for i in items if getattr(i, "originalname", "") == REFLIGHT]
+    if not reflights or config.option.collectonly:
+        return
+    items[:] = [i for i in items if getattr(i, "originalname", "") != REFLIGHT] + reflights
+    from deploy.studies.results.fly import fly_folder
+
+    table = reflights[0].module.TABLE  # type: ignore[attr-defined]  # the committed results table
+    rows = [i.callspec.params["row"] for i in reflights]  # type: ignore[attr-defined]
+    jobs = [(row, folder, table[row.name]["episodes"]) for row in rows for folder in row.policies]
+    jobs.sort(key=lambda job: -table[job[0].name]["seconds"] / len(job[0].policies))  # the longest first
+    spawn = multiprocessing.get_context("spawn")  # a fork would copy this process's torch threads
+    pool = ProcessPoolExecutor(os.cpu_count() or 1, mp_context=spawn, initializer=os.nice, initargs=(19,))
+    flights = {
+        (row.name, folder): pool.submit(fly_folder, row, folder, episodes) for row, folder, episodes in jobs
+    }
+    config.stash[_FLIGHTS] = (pool, flights)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    """Stop the re-flights a cut-short session left running."""
+    if _FLIGHTS in config.stash:
+        config.stash[_FLIGHTS][0].shutdown(cancel_futures=True)
+
+
+@pytest.fixture(scope="session")
+def reflown(request: pytest.FixtureRequest) -> dict[tuple[str, str], Future]:
+    """The background re-flights: ``(row, policy folder)`` -> the future of its outcomes."""
+    return request.config.stash[_FLIGHTS][1]
 
 
 @pytest.fixture(scope="session", autouse=True)

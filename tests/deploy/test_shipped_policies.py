@@ -7,12 +7,14 @@ A change to the envs, the actor network or the checkpoint format that breaks a s
 from __future__ import annotations
 
 import json
+from concurrent.futures import Future
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from deploy.studies.results.fly import figure, fly_policies, setting
+from actors.evaluate import EvalResult
+from deploy.studies.results.fly import figure
 from deploy.studies.results.plan import Row, load_plan
 from deploy.studies.results.run import OUT
 from envs.ship.scenarios import layout_scenarios, load_scenarios, random_scenarios
@@ -57,12 +59,16 @@ def test_validation_suites_are_the_generated_ones_and_share_nothing_with_the_tes
 TABLE = json.loads((OUT / "results.json").read_text())["rows"]  # the committed `tether results` table
 
 
+@pytest.mark.timeout(600)  # the re-flights run in the background all session; a row waits for its own
 @pytest.mark.parametrize("row", [r for r in load_plan().rows if r.name in TABLE], ids=lambda r: r.name)
-def test_policy_reflies_inside_its_committed_interval_on_the_tables_test_seeds(row: Row) -> None:
+def test_policy_reflies_inside_its_committed_interval_on_the_tables_test_seeds(
+    row: Row, reflown: dict[tuple[str, str], Future[EvalResult]]
+) -> None:
     """The claim the results table makes, on its own test seeds and at its full size: re-flown, each
     policy's figure lies inside the committed 95 % interval (flying is deterministic, so it lands on the
-    point; the interval, not the point, is the threshold, so float drift across machines does not fail it)."""
+    point; the interval, not the point, is the threshold, so float drift across machines does not fail it).
+    The flights are ``tests/conftest.py``'s, started at collection."""
     record = TABLE[row.name]
-    for folder, result in fly_policies(setting(row), record["episodes"]).items():
-        committed = record["policies"][folder]
+    for folder in row.policies:
+        committed, result = record["policies"][folder], reflown[row.name, folder].result()
         assert committed["low"] <= figure(result, row.metric) <= committed["high"], (folder, committed)

@@ -92,6 +92,16 @@ def fly_policies(where: Setting, episodes: int) -> dict[str, EvalResult]:
     return {folder: where.fly(policy, episodes) for folder, (policy, _) in where.policies.items()}
 
 
+def fly_folder(row: Row, folder: str, episodes: int) -> EvalResult:
+    """One shipped policy folder of ``row`` on the row's test draw, in a process of its own (one torch
+    thread, as every actor)."""
+    import torch
+
+    torch.set_num_threads(1)
+    where = setting(row)
+    return where.fly(where.policies[folder][0], episodes)
+
+
 def _given(policy: Policy) -> Callable[[], Policy]:
     """A maker of an already built ``policy``."""
     return lambda: policy
