@@ -16,10 +16,11 @@ _FLIGHTS = pytest.StashKey[tuple[ProcessPoolExecutor, dict[tuple[str, str], Futu
 
 @pytest.hookimpl(trylast=True)  # after -k and -m have deselected what will not run
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Start the selected re-flights of shipped policies now, one process per core at the lowest priority,
-    and move their tests to the end. They are pure CPU and deterministic, so they take only what the rest
-    of the suite leaves idle (its one-process units, its Ray and rig tests waiting on real time) and cannot
-    slow a timed test; the tests then collect what was flown."""
+    """Start the selected re-flights of shipped policies now, one process per core (at most 4) at the
+    lowest priority, and move their tests to the end. They are pure CPU and deterministic, so at nice 19
+    they take mostly what the rest of the suite leaves idle (the core its one-process units do not use,
+    the time its Ray and rig tests wait on real time), and a timed test beside them loses little; the tests
+    collect the outcomes."""
     reflights = [i for i in items if getattr(i, "originalname", "") == REFLIGHT]
     if not reflights or config.option.collectonly:
         return
@@ -31,7 +32,8 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     jobs = [(row, folder, table[row.name]["episodes"]) for row in rows for folder in row.policies]
     jobs.sort(key=lambda job: -table[job[0].name]["seconds"] / len(job[0].policies))  # the longest first
     spawn = multiprocessing.get_context("spawn")  # a fork would copy this process's torch threads
-    pool = ProcessPoolExecutor(os.cpu_count() or 1, mp_context=spawn, initializer=os.nice, initargs=(19,))
+    workers = min(len(os.sched_getaffinity(0)), 4, len(jobs))  # each holds torch and an env batch: bounded
+    pool = ProcessPoolExecutor(workers, mp_context=spawn, initializer=os.nice, initargs=(19,))
     flights = {
         (row.name, folder): pool.submit(fly_folder, row, folder, episodes) for row, folder, episodes in jobs
     }

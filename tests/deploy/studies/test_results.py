@@ -136,19 +136,19 @@ def test_rows_refuses_a_row_the_plan_has_not_and_a_kept_table_of_the_other_kind(
     assert (tmp_path / "results.json").read_text() == cut  # kept as it was
 
 
-@pytest.mark.slow  # flies the thesis' three targets
+@pytest.mark.slow  # flies the cheapest row whole: 200 free flights and their baselines, about 8 s
 def test_rows_reflies_only_the_named_rows_and_keeps_the_others(tmp_path: Path) -> None:
+    row = "mav-free-flight-5hz"
     committed = json.loads((OUT / "results.json").read_text())
     marked = {name: {**record, "seconds": -1.0} for name, record in committed["rows"].items()}
     (tmp_path / "results.json").write_text(json.dumps({**committed, "rows": marked}))
-    run_results(quick=False, out=tmp_path, only=["ship-seed"])
+    run_results(quick=False, out=tmp_path, only=[row])
     after = json.loads((tmp_path / "results.json").read_text())["rows"]
     assert list(after) == [r.name for r in PLAN.rows if r.name in committed["rows"]]  # plan order
-    assert {k: v for k, v in after.items() if k != "ship-seed"} == {
-        k: v for k, v in marked.items() if k != "ship-seed"
-    }
-    assert after["ship-seed"]["seconds"] >= 0  # re-flown, and flying is deterministic
-    assert after["ship-seed"]["policies"] == committed["rows"]["ship-seed"]["policies"]
+    assert {k: v for k, v in after.items() if k != row} == {k: v for k, v in marked.items() if k != row}
+    assert after[row]["seconds"] >= 0  # re-flown, and flying is deterministic
+    assert after[row]["policies"] == committed["rows"][row]["policies"]
+    assert after[row]["baselines"] == committed["rows"][row]["baselines"]
     assert (tmp_path / "results.md").read_text() == render(PLAN, {"quick": False, "rows": after})
 
 
