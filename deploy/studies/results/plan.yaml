@@ -162,6 +162,17 @@ rows:
     baselines: [random, best_fixed_throttle, attitude_pd]
     pd_height_m: 1.3
     env_overrides: {goal: {height_weight: 1.0, climb_weight: 0.0, wear_weight: 0.05, crash_penalty: 10.0}}
+  # One change from the report's set-up: 3-step returns in place of 1-step ones (rules, committed before
+  # any training: deploy/studies/logs/rules_2026-12-24_mav_report_nstep.md).
+  - name: mav-string-climb-5hz-report-nstep
+    policies: [MAV-StringClimb-v0-5hz-report-nstep/seed1, MAV-StringClimb-v0-5hz-report-nstep/seed2, MAV-StringClimb-v0-5hz-report-nstep/seed3]
+    what: "MAV-StringClimb-v0, 5 Hz, randomised, the MAV report's DDPG with 3-step returns, seeds 1-3, 15 min: mean return (height reward) of 200 episodes"
+    metric: mean_return
+    test: {episodes: 200, seed: 9000012}
+    goal: {text: ">= 3 x the best fixed throttle", weights: {best_fixed_throttle: 3.0}}
+    baselines: [random, best_fixed_throttle, attitude_pd]
+    pd_height_m: 1.3
+    env_overrides: {goal: {height_weight: 1.0, climb_weight: 0.0, wear_weight: 0.05, crash_penalty: 10.0}}
   - name: mav-string-climb-5hz-tilt80
     policies: [MAV-StringClimb-v0-5hz-tilt80]
     what: "MAV-StringClimb-v0, 5 Hz, randomised, episodes end past 80 deg tilt: mean return of 200 episodes"
