@@ -136,7 +136,7 @@ def test_rows_refuses_a_row_the_plan_has_not_and_a_kept_table_of_the_other_kind(
     assert (tmp_path / "results.json").read_text() == cut  # kept as it was
 
 
-@pytest.mark.slow  # flies the cheapest row whole: 200 free flights and their baselines, about 8 s
+@pytest.mark.slow  # flies the cheapest row whole: 200 free flights and their baselines, 9-11 s
 def test_rows_reflies_only_the_named_rows_and_keeps_the_others(tmp_path: Path) -> None:
     row = "mav-free-flight-5hz"
     committed = json.loads((OUT / "results.json").read_text())
